@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.20)
+project(partix VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(PARTIX_TOP_LEVEL OFF)
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(PARTIX_TOP_LEVEL ON)
+endif()
+
+set(_partix_native_default OFF)
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  set(_partix_native_default ON)
+endif()
+option(PARTIX_NATIVE "Build for the host CPU (-march=native)" ${_partix_native_default})
+option(PARTIX_WERROR "Treat warnings in partix code as errors" OFF)
+set(PARTIX_SANITIZE "" CACHE STRING "Sanitizers: empty, 'address,undefined' or 'thread'")
+option(PARTIX_BUILD_TESTS "Build the tests" ${PARTIX_TOP_LEVEL})
+option(PARTIX_BUILD_BENCH "Build the benchmarks" ${PARTIX_TOP_LEVEL})
+option(PARTIX_BUILD_CLI "Build the partix program" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(PartixWarnings)
+
+find_package(TBB REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(tomlplusplus REQUIRED)
+
+add_subdirectory(engine)
+
+if(PARTIX_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PARTIX_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+include(PartixInstall)

@@ -1,0 +1,30 @@
+#pragma once
+// The partix program's commands. Each returns the process exit code:
+// 0 success, 2 bad scene input, 3 non-finite state, 4 output failure.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace partix::cli {
+
+inline constexpr int kExitScene = 2;
+inline constexpr int kExitNonFinite = 3;
+inline constexpr int kExitOutput = 4;
+
+struct RunOptions {
+  std::string scene;
+  std::vector<std::string> sets;
+  std::optional<std::int64_t> steps;
+  std::optional<double> dt;
+  std::optional<int> threads;
+  std::string out;
+  bool profile = false;
+  bool quiet = false;
+};
+
+int run(const RunOptions& o);
+int validate(const std::string& scene, const std::vector<std::string>& sets);
+int info(const std::string& scene, const std::vector<std::string>& sets);
+
+}  // namespace partix::cli

@@ -1,0 +1,118 @@
+#include <oneapi/tbb/global_control.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "commands.hpp"
+#include "partix/partix.hpp"
+#include "progress.hpp"
+
+namespace partix::cli {
+namespace {
+
+std::string snapshot_name(const std::string& dir, std::int64_t step) {
+  char name[32];
+  std::snprintf(name, sizeof name, "snapshot_%06lld.csv", static_cast<long long>(step));
+  return dir + "/" + name;
+}
+
+// Validates the command-line overrides the way the loader validates keys.
+void apply_cli_overrides(const RunOptions& o, SceneDesc& s) {
+  if (o.steps) {
+    if (*o.steps < 0) throw SceneError("--steps: expected an integer >= 0, got " + std::to_string(*o.steps));
+    s.steps = *o.steps;
+  }
+  if (o.dt) {
+    if (!(*o.dt > 0.0) || !std::isfinite(*o.dt)) throw SceneError("--dt: expected a number > 0");
+    s.system.dt = *o.dt;
+  }
+  if (o.threads) {
+    if (*o.threads < 0) throw SceneError("--threads: expected an integer >= 0");
+    s.system.threads = *o.threads;
+  }
+}
+
+void write_profile(const System& sys, const std::string& dir, bool print) {
+  const std::string path = dir + "/profile.csv";
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error(path + ": cannot open for writing");
+  std::fputs("phase,calls,total_s\n", f);
+  if (print) std::fprintf(stderr, "%-22s %10s %12s\n", "phase", "calls", "total_s");
+  for (const auto& e : sys.profile().entries()) {
+    std::fprintf(f, "%s,%lld,%.9g\n", e.name.c_str(), static_cast<long long>(e.calls), e.total_s);
+    if (print) std::fprintf(stderr, "%-22s %10lld %12.6f\n", e.name.c_str(), static_cast<long long>(e.calls), e.total_s);
+  }
+  std::fclose(f);
+}
+
+int run_scene(const RunOptions& o) {
+  SceneDesc scene = load_scene(o.scene, o.sets);
+  apply_cli_overrides(o, scene);
+  std::unique_ptr<System> sys = build_system(scene);
+
+  // Everything is validated: only now does anything touch the disk.
+  const std::string dir = !o.out.empty() ? o.out : !scene.output.dir.empty() ? scene.output.dir : "out/" + scene.name;
+  std::filesystem::create_directories(dir);
+  std::unique_ptr<oneapi::tbb::global_control> limit;
+  if (scene.system.threads > 0)
+    limit = std::make_unique<oneapi::tbb::global_control>(oneapi::tbb::global_control::max_allowed_parallelism,
+                                                          static_cast<std::size_t>(scene.system.threads));
+
+  auto diag = scene.output.diagnostics_every > 0 ? std::make_unique<DiagnosticsWriter>(dir + "/diagnostics.csv") : nullptr;
+  const std::int64_t diag_every = scene.output.diagnostics_every, snap_every = scene.output.snapshot_every;
+  const std::int64_t total = scene.steps;
+  sys->add_observer([&](System& s) {
+    const std::int64_t k = s.step_index();
+    if (diag && (k % diag_every == 0 || k == total)) diag->write(s.diagnostics());
+    if ((snap_every > 0 && k % snap_every == 0) || total == 0) {
+      s.ensure_accelerations();
+      write_snapshot_csv(s, snapshot_name(dir, k));
+    }
+  });
+  sys->observe_now();
+
+  Progress progress(total, o.quiet);
+  try {
+    for (std::int64_t k = 0; k < total; ++k) {
+      sys->step();
+      progress.update(sys->step_index(), sys->time(), sys->store().size());
+    }
+  } catch (const NonFiniteError& e) {
+    progress.finish(sys->step_index(), sys->time(), sys->store().size());
+    std::fprintf(stderr, "error: %s (dt = %g, integrator %s); outputs up to the last good step are kept in %s\n",
+                 e.what(), scene.system.dt, scene.system.integrator.c_str(), dir.c_str());
+    return kExitNonFinite;
+  }
+  progress.finish(sys->step_index(), sys->time(), sys->store().size());
+  if (o.profile) write_profile(*sys, dir, !o.quiet);
+  return 0;
+}
+
+}  // namespace
+
+int run(const RunOptions& o) {
+  try {
+    return run_scene(o);
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return kExitScene;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return kExitOutput;
+  }
+}
+
+int validate(const std::string& scene, const std::vector<std::string>& sets) {
+  try {
+    const SceneDesc s = load_scene(scene, sets);
+    build_system(s);
+    std::printf("%s: valid\n", scene.c_str());
+    return 0;
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return kExitScene;
+  }
+}
+
+}  // namespace partix::cli

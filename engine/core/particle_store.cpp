@@ -1,0 +1,150 @@
+#include "partix/core/particle_store.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+#include "partix/core/parallel.hpp"
+
+namespace partix {
+namespace {
+
+constexpr std::size_t kStrideQuantum = kAlignment / sizeof(double);
+
+std::size_t round_stride(std::size_t n) { return (n + kStrideQuantum - 1) / kStrideQuantum * kStrideQuantum; }
+
+// Rewrites one column out of place: op(in_block, out_block) per component
+// block, with blocks of element type T (bit copies: doubles stay exact).
+template <class T, class Op>
+void rewrite_column(AlignedBuffer& col, int comps, std::size_t stride, Op&& op) {
+  AlignedBuffer out(col.bytes());
+  for (int c = 0; c < comps; ++c) {
+    const T* in = reinterpret_cast<const T*>(col.data()) + static_cast<std::size_t>(c) * stride;
+    T* dst = reinterpret_cast<T*>(out.data()) + static_cast<std::size_t>(c) * stride;
+    op(in, dst);
+  }
+  col = std::move(out);
+}
+
+template <class Op>
+void rewrite_any(AlignedBuffer& col, Attr a, std::size_t stride, Op&& op) {
+  const AttrInfo info = attr_info(a);
+  if (info.bytes_per_component == 8)
+    rewrite_column<std::uint64_t>(col, info.components, stride, op);
+  else
+    rewrite_column<std::uint8_t>(col, info.components, stride, op);
+}
+
+}  // namespace
+
+ParticleStore::ParticleStore() {
+  allocate(kCoreAttrs);
+}
+
+std::size_t ParticleStore::column_bytes(Attr a, std::size_t stride) const {
+  const AttrInfo info = attr_info(a);
+  return stride * static_cast<std::size_t>(info.components * info.bytes_per_component);
+}
+
+void ParticleStore::allocate(Attr a) {
+  if (has(a)) return;
+  allocated_.insert(a);
+  column(a).reset(column_bytes(a, stride_));
+}
+
+void ParticleStore::allocate(AttrSet attrs) {
+  for (int k = 0; k < kAttrCount; ++k)
+    if (attrs.contains(static_cast<Attr>(k))) allocate(static_cast<Attr>(k));
+}
+
+void ParticleStore::grow_to(std::size_t capacity) {
+  const std::size_t new_stride = round_stride(capacity);
+  if (new_stride <= stride_) return;
+  for (int k = 0; k < kAttrCount; ++k) {
+    const Attr a = static_cast<Attr>(k);
+    if (!has(a)) continue;
+    const AttrInfo info = attr_info(a);
+    const std::size_t elem = static_cast<std::size_t>(info.bytes_per_component);
+    AlignedBuffer out(column_bytes(a, new_stride));
+    for (int c = 0; c < info.components; ++c)
+      if (size_ > 0)
+        std::memcpy(out.data() + c * new_stride * elem, column(a).data() + c * stride_ * elem, size_ * elem);
+    column(a) = std::move(out);
+  }
+  stride_ = new_stride;
+}
+
+void ParticleStore::reserve(std::size_t count) { grow_to(count); }
+
+std::size_t ParticleStore::add(std::size_t count) {
+  const std::size_t first = size_;
+  if (size_ + count > stride_) grow_to(std::max(size_ + count, 2 * stride_));
+  auto* id = reinterpret_cast<std::uint64_t*>(column(Attr::Id).data());
+  const std::uint64_t base = next_id_;
+  parallel_for(count, kElementGrain, [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k) id[first + k] = base + k;
+  });
+  next_id_ += count;
+  size_ += count;
+  return first;
+}
+
+std::size_t ParticleStore::compact(std::span<const std::uint8_t> keep) {
+  const std::size_t n = size_;
+  // Destination of each kept particle: per-block counts, scanned, so the
+  // order (and the result) is the same for any thread count.
+  const std::size_t blocks = (n + kReduceBlock - 1) / kReduceBlock;
+  std::vector<std::size_t> offsets(blocks);
+  parallel_for(blocks, 1, [&](std::size_t b0, std::size_t b1) {
+    for (std::size_t b = b0; b < b1; ++b) {
+      std::size_t c = 0;
+      for (std::size_t i = b * kReduceBlock; i < std::min(n, (b + 1) * kReduceBlock); ++i) c += keep[i] != 0;
+      offsets[b] = c;
+    }
+  });
+  const std::size_t kept = exclusive_scan(offsets);
+  if (kept == n) return 0;
+  for (int k = 0; k < kAttrCount; ++k) {
+    const Attr a = static_cast<Attr>(k);
+    if (!has(a)) continue;
+    rewrite_any(column(a), a, stride_, [&](const auto* in, auto* out) {
+      parallel_for(blocks, 1, [&](std::size_t b0, std::size_t b1) {
+        for (std::size_t b = b0; b < b1; ++b) {
+          std::size_t d = offsets[b];
+          for (std::size_t i = b * kReduceBlock; i < std::min(n, (b + 1) * kReduceBlock); ++i)
+            if (keep[i]) out[d++] = in[i];
+        }
+      });
+    });
+  }
+  size_ = kept;
+  return n - kept;
+}
+
+void ParticleStore::permute(std::span<const std::uint32_t> perm) {
+  const std::size_t n = size_;
+  for (int k = 0; k < kAttrCount; ++k) {
+    const Attr a = static_cast<Attr>(k);
+    if (!has(a)) continue;
+    rewrite_any(column(a), a, stride_, [&](const auto* in, auto* out) {
+      parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) out[i] = in[perm[i]];
+      });
+    });
+  }
+}
+
+std::size_t ParticleStore::find(std::uint64_t id) const {
+  const std::uint64_t* p = ids();
+  return static_cast<std::size_t>(std::find(p, p + size_, id) - p);
+}
+
+std::size_t ParticleStore::bytes_per_particle() const {
+  std::size_t bytes = 0;
+  for (int k = 0; k < kAttrCount; ++k) {
+    const Attr a = static_cast<Attr>(k);
+    if (has(a)) bytes += static_cast<std::size_t>(attr_info(a).components * attr_info(a).bytes_per_component);
+  }
+  return bytes;
+}
+
+}  // namespace partix

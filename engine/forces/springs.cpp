@@ -1,0 +1,97 @@
+#include "partix/forces/springs.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "partix/core/parallel.hpp"
+
+namespace partix {
+namespace {
+
+// Springs are cheap (~30 flops): 1024 particles per task amortise TBB.
+constexpr std::size_t kSpringGrain = 1024;
+
+struct SpringForce {
+  double f[3];   // force on endpoint a
+  double energy; // 1/2 ks (|l| - r)^2
+};
+
+SpringForce spring_force(const Spring& sp, const ForceState& s) {
+  const std::size_t st = s.stride();
+  double l[3], dv[3];
+  for (int c = 0; c < 3; ++c) {
+    l[c] = s.x[c * st + sp.a] - s.x[c * st + sp.b];
+    dv[c] = s.v[c * st + sp.a] - s.v[c * st + sp.b];
+  }
+  const double len = std::sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]);
+  SpringForce out{{0.0, 0.0, 0.0}, 0.5 * sp.stiffness * (len - sp.rest_length) * (len - sp.rest_length)};
+  // Coincident endpoints have no axis; a zero-rest spring then exerts
+  // nothing, which is also its limit as len -> 0.
+  if (len == 0.0) return out;
+  const double rate = (dv[0] * l[0] + dv[1] * l[1] + dv[2] * l[2]) / len;
+  const double mag = -(sp.stiffness * (len - sp.rest_length) + sp.damping * rate) / len;
+  for (int c = 0; c < 3; ++c) out.f[c] = mag * l[c];
+  return out;
+}
+
+}  // namespace
+
+Springs::Springs(std::vector<Spring> springs) : springs_(std::move(springs)) { build_adjacency(); }
+
+void Springs::build_adjacency() {
+  max_index_ = 0;
+  for (const Spring& sp : springs_) max_index_ = std::max({max_index_, sp.a + 1, sp.b + 1});
+  offsets_.assign(max_index_ + 1, 0);
+  for (const Spring& sp : springs_) {
+    ++offsets_[sp.a + 1];
+    ++offsets_[sp.b + 1];
+  }
+  for (std::size_t i = 1; i < offsets_.size(); ++i) offsets_[i] += offsets_[i - 1];
+  incident_.assign(offsets_.back(), 0);
+  std::vector<std::uint32_t> fill(offsets_.begin(), offsets_.end() - 1);
+  for (std::uint32_t k = 0; k < springs_.size(); ++k) {
+    incident_[fill[springs_[k].a]++] = k;
+    incident_[fill[springs_[k].b]++] = k;
+  }
+}
+
+void Springs::accumulate(const ForceState& s, double* a) const {
+  const std::size_t st = s.stride();
+  const std::size_t n = std::min<std::size_t>(s.n(), max_index_);
+  parallel_for(n, kSpringGrain, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      double f[3] = {0.0, 0.0, 0.0};
+      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+        const Spring& sp = springs_[incident_[k]];
+        const SpringForce sf = spring_force(sp, s);
+        const double sign = sp.a == i ? 1.0 : -1.0;
+        for (int c = 0; c < 3; ++c) f[c] += sign * sf.f[c];
+      }
+      const double inv_m = 1.0 / s.mass(i);
+      for (int c = 0; c < 3; ++c) a[c * st + i] += f[c] * inv_m;
+    }
+  });
+}
+
+double Springs::potential(const ForceState& s) const {
+  return deterministic_sum(springs_.size(), [&](std::size_t k) { return spring_force(springs_[k], s).energy; });
+}
+
+void Springs::on_reindex(std::span<const std::uint32_t> old_index, std::size_t old_size) {
+  constexpr std::uint32_t kGone = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> new_index(std::max<std::size_t>(old_size, max_index_), kGone);
+  for (std::uint32_t i = 0; i < old_index.size(); ++i) new_index[old_index[i]] = i;
+  std::vector<Spring> kept;
+  kept.reserve(springs_.size());
+  for (Spring sp : springs_) {
+    if (new_index[sp.a] == kGone || new_index[sp.b] == kGone) continue;
+    sp.a = new_index[sp.a];
+    sp.b = new_index[sp.b];
+    kept.push_back(sp);
+  }
+  springs_ = std::move(kept);
+  build_adjacency();
+}
+
+}  // namespace partix

@@ -1,0 +1,119 @@
+#include <cmath>
+
+#include "partix/core/error.hpp"
+#include "partix/forces/springs.hpp"
+#include "partix/scene/scene_desc.hpp"
+
+namespace partix {
+namespace {
+
+struct Placer {
+  ParticleStore& store;
+  double uniform_radius;
+
+  std::size_t place(const Vec3& x, const Vec3& v, std::optional<double> mass, std::optional<double> radius,
+                    bool pinned) {
+    const std::size_t i = store.add(1);
+    for (int c = 0; c < 3; ++c) {
+      store.component(Attr::Position, c)[i] = x[c];
+      store.component(Attr::Velocity, c)[i] = v[c];
+    }
+    if (store.has(Attr::Mass)) store.scalar(Attr::Mass)[i] = mass.value_or(store.uniform_mass());
+    if (store.has(Attr::Radius)) store.scalar(Attr::Radius)[i] = radius.value_or(uniform_radius);
+    if (store.has(Attr::Pinned)) store.flags(Attr::Pinned)[i] = pinned ? 1 : 0;
+    return i;
+  }
+};
+
+void place_rope(const RopeDesc& d, Placer& p, std::vector<Spring>& springs) {
+  const Vec3 step = (d.end - d.start) * (1.0 / (d.count - 1));
+  const double rest = norm(step);
+  std::size_t prev = 0;
+  for (int k = 0; k < d.count; ++k) {
+    const bool pinned = (k == 0 && d.pin_start) || (k == d.count - 1 && d.pin_end);
+    const std::size_t i = p.place(d.start + step * k, {}, d.mass, std::nullopt, pinned);
+    if (k > 0)
+      springs.push_back({static_cast<std::uint32_t>(prev), static_cast<std::uint32_t>(i), rest, d.stiffness, d.damping});
+    prev = i;
+  }
+}
+
+void place_orbit(const OrbitDesc& d, Placer& p) {
+  // Pericentre distance a(1-e), speed from the vis-viva equation.
+  const double rp = d.semi_major_axis * (1.0 - d.eccentricity);
+  const double vp = std::sqrt(d.gm * (1.0 + d.eccentricity) / rp);
+  p.place(d.center + Vec3{rp, 0.0, 0.0}, {0.0, vp, 0.0}, d.mass, std::nullopt, false);
+}
+
+bool differs(std::optional<double> m, double uniform) { return m && *m != uniform; }
+
+}  // namespace
+
+AttrSet scene_attributes(const SceneDesc& s) {
+  AttrSet a = kCoreAttrs;
+  a.insert(s.system.attributes);
+  const double um = s.system.uniform_mass;
+  for (const BodyDesc& b : s.bodies) {
+    if (differs(b.mass, um)) a.insert(Attr::Mass);
+    if (b.radius) a.insert(Attr::Radius);
+    if (b.pinned) a.insert(Attr::Pinned);
+  }
+  for (const GeneratorDesc& g : s.generators) {
+    if (const auto* r = std::get_if<RopeDesc>(&g)) {
+      if (differs(r->mass, um)) a.insert(Attr::Mass);
+      if (r->pin_start || r->pin_end) a.insert(Attr::Pinned);
+    } else if (differs(std::get<OrbitDesc>(g).mass, um)) {
+      a.insert(Attr::Mass);
+    }
+  }
+  for (const EmitterDesc& e : s.emitters) {
+    a.insert(Attr::Age);
+    a.insert(Attr::Lifetime);
+    if (e.mass > 0.0 && e.mass != um) a.insert(Attr::Mass);
+    if (e.radius_particle > 0.0) a.insert(Attr::Radius);
+  }
+  if (s.radius) a.insert(Attr::Radius);
+  return a;
+}
+
+std::unique_ptr<System> build_system(const SceneDesc& s) {
+  SystemDesc desc = s.system;
+  desc.attributes = scene_attributes(s);
+  auto sys = std::make_unique<System>(desc);
+  Placer placer{sys->store(), s.radius.value_or(0.0)};
+  std::vector<Spring> generated;
+  for (const BodyDesc& b : s.bodies) placer.place(b.position, b.velocity, b.mass, b.radius, b.pinned);
+  for (const GeneratorDesc& g : s.generators) {
+    if (const auto* r = std::get_if<RopeDesc>(&g))
+      place_rope(*r, placer, generated);
+    else
+      place_orbit(std::get<OrbitDesc>(g), placer);
+  }
+  if (!generated.empty()) sys->add_kernel(std::make_unique<Springs>(std::move(generated)));
+  const ParticleStore& st = sys->store();
+  for (const ForceDesc& f : s.forces) {
+    if (const auto* u = std::get_if<UniformFieldDesc>(&f)) sys->add_kernel(std::make_unique<UniformField>(*u));
+    if (const auto* d = std::get_if<DragDesc>(&f)) sys->add_kernel(std::make_unique<Drag>(*d));
+    if (const auto* c = std::get_if<CentralAttractorDesc>(&f)) sys->add_kernel(std::make_unique<CentralAttractor>(*c));
+    if (const auto* sp = std::get_if<SpringsDesc>(&f)) {
+      std::vector<Spring> springs;
+      for (const auto& p : sp->pairs) {
+        if (p[0] >= st.size() || p[1] >= st.size() || p[0] == p[1])
+          throw SceneError("springs: pair [" + std::to_string(p[0]) + ", " + std::to_string(p[1]) +
+                           "] does not name two particles of the scene");
+        double len = 0.0;
+        for (int c = 0; c < 3; ++c) {
+          const double dx = st.component(Attr::Position, c)[p[0]] - st.component(Attr::Position, c)[p[1]];
+          len += dx * dx;
+        }
+        springs.push_back({p[0], p[1], sp->rest_length.value_or(std::sqrt(len)), sp->stiffness, sp->damping});
+      }
+      sys->add_kernel(std::make_unique<Springs>(std::move(springs)));
+    }
+  }
+  for (const ColliderDesc& c : s.colliders) sys->add_collider(c);
+  for (const EmitterDesc& e : s.emitters) sys->add_emitter(e);
+  return sys;
+}
+
+}  // namespace partix

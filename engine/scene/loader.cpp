@@ -1,0 +1,250 @@
+#include "partix/scene/loader.hpp"
+
+#include <fstream>
+#include <sstream>
+
+#include "partix/core/error.hpp"
+#include "partix/integrate/integrator.hpp"
+#include "toml_reader.hpp"
+
+namespace partix {
+namespace {
+
+using detail::kAny;
+using detail::kNonNegative;
+using detail::kPositive;
+using detail::kUnit;
+using detail::Range;
+using detail::TableReader;
+
+constexpr Range kUnitOpen{0.0, 1.0, false, true};
+constexpr std::int64_t kMaxCount = 2'000'000'000;
+
+void read_simulation(TableReader r, SceneDesc& s) {
+  std::vector<std::string_view> names(integrator_names().begin(), integrator_names().end());
+  s.system.dt = r.number("dt", s.system.dt, kPositive);
+  s.steps = r.integer("steps", s.steps, 0, INT64_MAX);
+  s.system.integrator = r.choice("integrator", s.system.integrator, names);
+  s.system.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, INT64_MAX));
+  s.system.threads = static_cast<int>(r.integer("threads", 0, 0, 4096));
+  r.finish();
+}
+
+void read_particles(TableReader r, SceneDesc& s) {
+  s.system.uniform_mass = r.number("mass", s.system.uniform_mass, kPositive);
+  s.radius = r.maybe_number("radius", kPositive);
+  r.finish();
+}
+
+void read_output(TableReader r, SceneDesc& s) {
+  s.output.diagnostics_every = r.integer("diagnostics_every", s.output.diagnostics_every, 0, INT64_MAX);
+  s.output.snapshot_every = r.integer("snapshot_every", s.output.snapshot_every, 0, INT64_MAX);
+  s.output.dir = r.string("dir", s.output.dir);
+  r.finish();
+}
+
+void require_ordered(TableReader& r, std::string_view key, const Vec3& lo, const Vec3& hi) {
+  for (int c = 0; c < 3; ++c)
+    if (!(lo[c] < hi[c])) r.fail(key, "expected every component of the minimum below the maximum");
+}
+
+void read_cull(TableReader r, SceneDesc& s) {
+  s.system.cull.bounds_min = r.maybe_vec3("bounds_min");
+  s.system.cull.bounds_max = r.maybe_vec3("bounds_max");
+  if (s.system.cull.bounds_min.has_value() != s.system.cull.bounds_max.has_value())
+    r.fail("bounds_max", "bounds_min and bounds_max must be given together");
+  if (s.system.cull.bounds_min) require_ordered(r, "bounds_max", *s.system.cull.bounds_min, *s.system.cull.bounds_max);
+  r.finish();
+}
+
+BodyDesc read_body(TableReader r) {
+  BodyDesc b;
+  const auto position = r.maybe_vec3("position");
+  if (!position) r.fail("position", "missing required key (expected an array of 3 numbers)");
+  b.position = *position;
+  b.velocity = r.vec3("velocity", {});
+  b.mass = r.maybe_number("mass", kPositive);
+  b.radius = r.maybe_number("radius", kPositive);
+  b.pinned = r.boolean("pinned", false);
+  r.finish();
+  return b;
+}
+
+GeneratorDesc read_generator(TableReader r, const SceneDesc& s) {
+  const std::string type = r.require_choice("type", {"rope", "orbit"});
+  if (type == "rope") {
+    RopeDesc d;
+    d.count = static_cast<int>(r.integer("count", d.count, 2, kMaxCount));
+    d.start = r.vec3("start", d.start);
+    d.end = r.vec3("end", d.end);
+    if (d.start == d.end) r.fail("end", "expected an end point different from start");
+    d.mass = r.maybe_number("mass", kPositive);
+    d.stiffness = r.number("stiffness", d.stiffness, kPositive);
+    d.damping = r.number("damping", d.damping, kNonNegative);
+    d.pin_start = r.boolean("pin_start", d.pin_start);
+    d.pin_end = r.boolean("pin_end", d.pin_end);
+    r.finish();
+    return d;
+  }
+  OrbitDesc d;
+  // The orbit follows the scene's attractor unless told otherwise.
+  for (const ForceDesc& f : s.forces)
+    if (const auto* c = std::get_if<CentralAttractorDesc>(&f)) {
+      d.gm = c->gm;
+      d.center = c->center;
+      break;
+    }
+  d.semi_major_axis = r.number("semi_major_axis", d.semi_major_axis, kPositive);
+  d.eccentricity = r.number("eccentricity", d.eccentricity, kUnitOpen);
+  d.gm = r.number("gm", d.gm, kPositive);
+  d.center = r.vec3("center", d.center);
+  d.mass = r.maybe_number("mass", kPositive);
+  r.finish();
+  return d;
+}
+
+ForceDesc read_force(TableReader r) {
+  const std::string type = r.require_choice("type", {"uniform", "drag", "springs", "central"});
+  ForceDesc out;
+  if (type == "uniform") {
+    UniformFieldDesc d;
+    d.g = r.vec3("g", d.g);
+    out = d;
+  } else if (type == "drag") {
+    DragDesc d;
+    d.linear = r.number("linear", d.linear, kNonNegative);
+    d.quadratic = r.number("quadratic", d.quadratic, kNonNegative);
+    out = d;
+  } else if (type == "springs") {
+    SpringsDesc d;
+    d.stiffness = r.require_number("stiffness", kPositive);
+    d.damping = r.number("damping", d.damping, kNonNegative);
+    d.rest_length = r.maybe_number("rest_length", kNonNegative);
+    d.pairs = r.index_pairs("pairs");
+    if (d.pairs.empty()) r.fail("pairs", "missing required key (expected a non-empty array of [i, j] index pairs)");
+    out = d;
+  } else {
+    CentralAttractorDesc d;
+    d.gm = r.require_number("gm", kPositive);
+    d.center = r.vec3("center", d.center);
+    d.softening = r.number("softening", d.softening, kNonNegative);
+    out = d;
+  }
+  r.finish();
+  return out;
+}
+
+ColliderDesc read_collider(TableReader r) {
+  const std::string type = r.require_choice("type", {"plane", "box"});
+  ColliderDesc out;
+  if (type == "plane") {
+    PlaneDesc d;
+    d.point = r.vec3("point", d.point);
+    d.normal = r.vec3("normal", d.normal);
+    if (norm(d.normal) == 0.0) r.fail("normal", "expected a non-zero normal");
+    d.restitution = r.number("restitution", d.restitution, kUnit);
+    d.friction = r.number("friction", d.friction, kNonNegative);
+    out = d;
+  } else {
+    BoxDesc d;
+    d.min = r.vec3("min", d.min);
+    d.max = r.vec3("max", d.max);
+    require_ordered(r, "max", d.min, d.max);
+    d.inside = r.boolean("inside", d.inside);
+    d.restitution = r.number("restitution", d.restitution, kUnit);
+    d.friction = r.number("friction", d.friction, kNonNegative);
+    out = d;
+  }
+  r.finish();
+  return out;
+}
+
+EmitterDesc read_emitter(TableReader r) {
+  EmitterDesc d;
+  d.rate = r.require_number("rate", kPositive);
+  d.start = r.number("start", d.start, kNonNegative);
+  d.stop = r.number("stop", d.stop, Range{d.start, 1e308, true, false});
+  const std::string shape = r.choice("shape", "point", {"point", "sphere", "box", "disk"});
+  d.shape = shape == "point" ? EmitShape::Point : shape == "sphere" ? EmitShape::Sphere : shape == "box" ? EmitShape::Box : EmitShape::Disk;
+  d.center = r.vec3("center", d.center);
+  d.radius = r.number("radius", d.radius, kNonNegative);
+  d.box_min = r.vec3("box_min", d.box_min);
+  d.box_max = r.vec3("box_max", d.box_max);
+  if (d.shape == EmitShape::Box) require_ordered(r, "box_max", d.box_min, d.box_max);
+  d.direction = r.vec3("direction", d.direction);
+  if (norm(d.direction) == 0.0) r.fail("direction", "expected a non-zero direction");
+  d.speed = r.number("speed", d.speed, kNonNegative);
+  d.speed_spread = r.number("speed_spread", d.speed_spread, Range{0.0, d.speed, false, false});
+  d.cone_angle = r.number("cone_angle", d.cone_angle, Range{0.0, 180.0, false, false});
+  d.lifetime = r.number("lifetime", d.lifetime, kPositive);
+  d.lifetime_spread = r.number("lifetime_spread", d.lifetime_spread, Range{0.0, d.lifetime, false, true});
+  d.mass = r.number("mass", d.mass, kNonNegative);
+  d.radius_particle = r.number("particle_radius", d.radius_particle, kNonNegative);
+  r.finish();
+  return d;
+}
+
+std::size_t generator_count(const GeneratorDesc& g) {
+  if (const auto* rope = std::get_if<RopeDesc>(&g)) return static_cast<std::size_t>(rope->count);
+  return 1;
+}
+
+void check_spring_pairs(TableReader& root, const SceneDesc& s) {
+  std::size_t n = s.bodies.size();
+  for (const auto& g : s.generators) n += generator_count(g);
+  auto forces = root.tables("forces");
+  for (std::size_t k = 0; k < s.forces.size(); ++k) {
+    const auto* sp = std::get_if<SpringsDesc>(&s.forces[k]);
+    if (!sp) continue;
+    for (const auto& p : sp->pairs)
+      if (p[0] >= n || p[1] >= n || p[0] == p[1])
+        forces[k].fail("pairs", "pair [" + std::to_string(p[0]) + ", " + std::to_string(p[1]) +
+                                    "] must name two different particles of the " + std::to_string(n) +
+                                    " the scene places (indices 0.." + std::to_string(n ? n - 1 : 0) + ")");
+  }
+}
+
+SceneDesc read_document(const toml::table& doc, const std::string& file) {
+  SceneDesc s;
+  TableReader root(doc, "", file);
+  s.name = root.string("name", s.name);
+  if (auto t = root.table("simulation")) read_simulation(*t, s);
+  if (auto t = root.table("particles")) read_particles(*t, s);
+  if (auto t = root.table("output")) read_output(*t, s);
+  if (auto t = root.table("cull")) read_cull(*t, s);
+  for (auto& t : root.tables("forces")) s.forces.push_back(read_force(t));
+  for (auto& t : root.tables("bodies")) s.bodies.push_back(read_body(t));
+  for (auto& t : root.tables("generators")) s.generators.push_back(read_generator(t, s));
+  for (auto& t : root.tables("colliders")) s.colliders.push_back(read_collider(t));
+  for (auto& t : root.tables("emitters")) s.emitters.push_back(read_emitter(t));
+  check_spring_pairs(root, s);
+  root.finish();
+  return s;
+}
+
+toml::table parse_text(std::string_view text, const std::string& source) {
+  try {
+    return toml::parse(text, std::string_view(source));
+  } catch (const toml::parse_error& e) {
+    throw SceneError(source + ":" + std::to_string(e.source().begin.line) + ":" +
+                     std::to_string(e.source().begin.column) + ": TOML syntax error: " + std::string(e.description()));
+  }
+}
+
+}  // namespace
+
+SceneDesc parse_scene(std::string_view text, const std::string& source, std::span<const std::string> overrides) {
+  toml::table doc = parse_text(text, source);
+  for (const std::string& o : overrides) detail::apply_override(doc, o);
+  return read_document(doc, source);
+}
+
+SceneDesc load_scene(const std::string& path, std::span<const std::string> overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(path + ": cannot open the scene file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_scene(text.str(), path, overrides);
+}
+
+}  // namespace partix

@@ -1,0 +1,251 @@
+#include "toml_reader.hpp"
+
+#include <charconv>
+#include <sstream>
+
+#include "partix/core/error.hpp"
+
+namespace partix::detail {
+namespace {
+
+std::string fmt_number(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+std::string describe_value(const toml::node& n) {
+  if (auto v = n.as_floating_point()) return fmt_number(v->get());
+  if (auto v = n.as_integer()) return std::to_string(v->get());
+  if (auto v = n.as_string()) return "\"" + v->get() + "\"";
+  if (auto v = n.as_boolean()) return v->get() ? "true" : "false";
+  if (n.is_array()) return "an array";
+  if (n.is_table()) return "a table";
+  return "a value of another type";
+}
+
+std::string one_of(const std::vector<std::string_view>& options) {
+  std::string want = "one of";
+  for (std::size_t k = 0; k < options.size(); ++k) {
+    want += k ? ", \"" : " \"";
+    want += options[k];
+    want += '"';
+  }
+  return want;
+}
+
+}  // namespace
+
+std::string Range::describe() const {
+  if (lo <= -1e308 && hi >= 1e308) return "a number";
+  if (hi >= 1e308) return std::string("a number ") + (lo_open ? "> " : ">= ") + fmt_number(lo);
+  if (lo <= -1e308) return std::string("a number ") + (hi_open ? "< " : "<= ") + fmt_number(hi);
+  return "a number in " + std::string(lo_open ? "(" : "[") + fmt_number(lo) + ", " + fmt_number(hi) +
+         (hi_open ? ")" : "]");
+}
+
+TableReader::TableReader(const toml::table& t, std::string path, std::string file)
+    : t_(t), path_(std::move(path)), file_(std::move(file)) {}
+
+std::string TableReader::key_path(std::string_view key) const {
+  return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+}
+
+std::string TableReader::location(const toml::node* n) const {
+  if (n && n->source().path && n->source().path->rfind("--set", 0) == 0) return *n->source().path;
+  std::string loc = file_;
+  if (n && n->source().begin.line > 0) {
+    loc += ':';
+    loc += std::to_string(n->source().begin.line);
+    loc += ':';
+    loc += std::to_string(n->source().begin.column);
+  }
+  return loc;
+}
+
+void TableReader::fail(std::string_view key, const std::string& what) const {
+  throw SceneError(location(&t_) + ": key '" + key_path(key) + "': " + what);
+}
+
+void TableReader::fail_at(const toml::node& n, std::string_view key, const std::string& what) const {
+  throw SceneError(location(&n) + ": key '" + key_path(key) + "': " + what);
+}
+
+const toml::node* TableReader::get(std::string_view key) {
+  asked_.emplace(key);
+  return t_.get(key);
+}
+
+std::optional<double> TableReader::maybe_number(std::string_view key, Range r) {
+  const toml::node* n = get(key);
+  if (!n) return std::nullopt;
+  if (!n->is_number()) fail_at(*n, key, "expected " + r.describe() + ", got " + describe_value(*n));
+  const double v = n->value<double>().value();
+  if (!std::isfinite(v) || !r.contains(v)) fail_at(*n, key, "expected " + r.describe() + ", got " + describe_value(*n));
+  return v;
+}
+
+double TableReader::number(std::string_view key, double fallback, Range r) {
+  return maybe_number(key, r).value_or(fallback);
+}
+
+double TableReader::require_number(std::string_view key, Range r) {
+  if (auto v = maybe_number(key, r)) return *v;
+  fail(key, "missing required key (expected " + r.describe() + ")");
+}
+
+std::int64_t TableReader::integer(std::string_view key, std::int64_t fallback, std::int64_t lo, std::int64_t hi) {
+  const toml::node* n = get(key);
+  if (!n) return fallback;
+  const std::string want = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  if (!n->is_integer()) fail_at(*n, key, "expected " + want + ", got " + describe_value(*n));
+  const std::int64_t v = n->as_integer()->get();
+  if (v < lo || v > hi) fail_at(*n, key, "expected " + want + ", got " + describe_value(*n));
+  return v;
+}
+
+bool TableReader::boolean(std::string_view key, bool fallback) {
+  const toml::node* n = get(key);
+  if (!n) return fallback;
+  if (!n->is_boolean()) fail_at(*n, key, "expected true or false, got " + describe_value(*n));
+  return n->as_boolean()->get();
+}
+
+std::string TableReader::string(std::string_view key, std::string fallback) {
+  const toml::node* n = get(key);
+  if (!n) return fallback;
+  if (!n->is_string()) fail_at(*n, key, "expected a string, got " + describe_value(*n));
+  return n->as_string()->get();
+}
+
+std::string TableReader::choice(std::string_view key, std::string fallback, const std::vector<std::string_view>& options) {
+  const toml::node* n = get(key);
+  if (!n) return fallback;
+  const std::string want = one_of(options);
+  if (!n->is_string()) fail_at(*n, key, "expected " + want + ", got " + describe_value(*n));
+  const std::string v = n->as_string()->get();
+  for (auto o : options)
+    if (o == v) return v;
+  fail_at(*n, key, "expected " + want + ", got " + describe_value(*n));
+}
+
+std::string TableReader::require_choice(std::string_view key, const std::vector<std::string_view>& options) {
+  std::string v = choice(key, "", options);
+  if (v.empty()) {
+    fail(key, "missing required key (expected " + one_of(options) + ")");
+  }
+  return v;
+}
+
+std::optional<Vec3> TableReader::maybe_vec3(std::string_view key) {
+  const toml::node* n = get(key);
+  if (!n) return std::nullopt;
+  const toml::array* arr = n->as_array();
+  if (!arr || arr->size() != 3) fail_at(*n, key, "expected an array of 3 numbers, got " + describe_value(*n));
+  double c[3];
+  for (std::size_t k = 0; k < 3; ++k) {
+    const toml::node& e = *arr->get(k);
+    if (!e.is_number() || !std::isfinite(e.value<double>().value()))
+      fail_at(e, key, "expected an array of 3 finite numbers, element " + std::to_string(k) + " is " + describe_value(e));
+    c[k] = e.value<double>().value();
+  }
+  return Vec3{c[0], c[1], c[2]};
+}
+
+Vec3 TableReader::vec3(std::string_view key, Vec3 fallback) { return maybe_vec3(key).value_or(fallback); }
+
+std::vector<std::array<std::uint32_t, 2>> TableReader::index_pairs(std::string_view key) {
+  std::vector<std::array<std::uint32_t, 2>> out;
+  const toml::node* n = get(key);
+  if (!n) return out;
+  const toml::array* arr = n->as_array();
+  if (!arr) fail_at(*n, key, "expected an array of [i, j] index pairs, got " + describe_value(*n));
+  for (const toml::node& e : *arr) {
+    const toml::array* pair = e.as_array();
+    bool ok = pair && pair->size() == 2;
+    for (std::size_t k = 0; ok && k < 2; ++k) {
+      const auto* iv = pair->get(k)->as_integer();
+      ok = iv && iv->get() >= 0 && iv->get() <= 0xFFFFFFFE;
+    }
+    if (!ok) fail_at(e, key, "expected an [i, j] pair of particle indices >= 0, got " + describe_value(e));
+    out.push_back({static_cast<std::uint32_t>(pair->get(0)->as_integer()->get()),
+                   static_cast<std::uint32_t>(pair->get(1)->as_integer()->get())});
+  }
+  return out;
+}
+
+std::optional<TableReader> TableReader::table(std::string_view key) {
+  const toml::node* n = get(key);
+  if (!n) return std::nullopt;
+  if (!n->is_table()) fail_at(*n, key, "expected a table, got " + describe_value(*n));
+  return TableReader(*n->as_table(), key_path(key), file_);
+}
+
+std::vector<TableReader> TableReader::tables(std::string_view key) {
+  std::vector<TableReader> out;
+  const toml::node* n = get(key);
+  if (!n) return out;
+  const toml::array* arr = n->as_array();
+  if (!arr) fail_at(*n, key, "expected an array of tables ([[" + key_path(key) + "]]), got " + describe_value(*n));
+  for (std::size_t k = 0; k < arr->size(); ++k) {
+    const toml::node& e = *arr->get(k);
+    if (!e.is_table()) fail_at(e, key, "expected a table, got " + describe_value(e));
+    out.emplace_back(*e.as_table(), key_path(key) + "[" + std::to_string(k) + "]", file_);
+  }
+  return out;
+}
+
+void TableReader::finish() const {
+  for (const auto& [k, v] : t_) {
+    if (asked_.count(k.str())) continue;
+    std::string known;
+    for (const auto& a : asked_) {
+      if (!known.empty()) known += ", ";
+      known += a;
+    }
+    fail_at(v, k.str(), "unknown key (known keys here: " + known + ")");
+  }
+}
+
+void apply_override(toml::table& doc, const std::string& assignment) {
+  const std::string where = "--set " + assignment;
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw SceneError(where + ": expected section.key=value");
+  const std::string path = assignment.substr(0, eq), text = assignment.substr(eq + 1);
+  std::vector<std::string> segs;
+  for (std::size_t b = 0;;) {
+    const auto e = path.find('.', b);
+    segs.push_back(path.substr(b, e - b));
+    if (e == std::string::npos) break;
+    b = e + 1;
+  }
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + text, std::string_view(where));
+  } catch (const toml::parse_error&) {
+    parsed = toml::parse("v = \"\"", std::string_view(where));
+    parsed.insert_or_assign("v", toml::value<std::string>(text));
+  }
+  toml::node* cur = &doc;
+  for (std::size_t k = 0; k + 1 < segs.size(); ++k) {
+    if (toml::table* t = cur->as_table()) {
+      if (!t->contains(segs[k])) t->insert(segs[k], toml::table{});
+      cur = t->get(segs[k]);
+    } else if (toml::array* a = cur->as_array()) {
+      std::size_t idx = 0;
+      auto [p, ec] = std::from_chars(segs[k].data(), segs[k].data() + segs[k].size(), idx);
+      if (ec != std::errc() || p != segs[k].data() + segs[k].size() || idx >= a->size())
+        throw SceneError(where + ": '" + segs[k] + "' is not an index of the array (size " + std::to_string(a->size()) + ")");
+      cur = a->get(idx);
+    } else {
+      throw SceneError(where + ": '" + segs[k] + "' is not a table");
+    }
+  }
+  toml::table* target = cur->as_table();
+  if (!target) throw SceneError(where + ": the parent of '" + segs.back() + "' is not a table");
+  parsed.get("v")->visit([&](auto&& n) { target->insert_or_assign(segs.back(), std::move(n)); });
+}
+
+}  // namespace partix::detail

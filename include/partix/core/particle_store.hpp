@@ -1,0 +1,87 @@
+#pragma once
+// Structure-of-arrays particle storage.
+//
+// Each attribute is one aligned allocation. A 3-vector attribute holds its
+// components as three blocks of `stride()` doubles each (x block, y block,
+// z block), so every component is contiguous and the whole attribute is also
+// one contiguous vector of 3*stride doubles that Eigen can map for
+// phase-space algebra. Slots in [size, stride) are kept at zero so that maps
+// over the full block stay harmless.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "partix/core/aligned_buffer.hpp"
+#include "partix/core/attributes.hpp"
+
+namespace partix {
+
+class ParticleStore {
+ public:
+  ParticleStore();
+
+  std::size_t size() const { return size_; }
+  // Distance between the component blocks of a 3-vector attribute.
+  std::size_t stride() const { return stride_; }
+  // Length of a full 3-vector block: 3 * stride.
+  std::size_t vec_len() const { return 3 * stride_; }
+
+  // Allocates an attribute (zero-filled) if the store does not have it yet.
+  void allocate(Attr a);
+  void allocate(AttrSet attrs);
+  bool has(Attr a) const { return allocated_.contains(a); }
+  AttrSet attributes() const { return allocated_; }
+
+  // Mass of every particle when the Mass attribute is absent.
+  double uniform_mass() const { return uniform_mass_; }
+  void set_uniform_mass(double m) { uniform_mass_ = m; }
+  double mass(std::size_t i) const { return has(Attr::Mass) ? scalar(Attr::Mass)[i] : uniform_mass_; }
+
+  // Component block c (0, 1, 2) of a 3-vector attribute.
+  double* component(Attr a, int c) { return vec(a) + static_cast<std::size_t>(c) * stride_; }
+  const double* component(Attr a, int c) const { return vec(a) + static_cast<std::size_t>(c) * stride_; }
+  // The whole 3 * stride block of a 3-vector attribute.
+  double* vec(Attr a) { return reinterpret_cast<double*>(column(a).data()); }
+  const double* vec(Attr a) const { return reinterpret_cast<const double*>(column(a).data()); }
+  double* scalar(Attr a) { return reinterpret_cast<double*>(column(a).data()); }
+  const double* scalar(Attr a) const { return reinterpret_cast<const double*>(column(a).data()); }
+  std::uint8_t* flags(Attr a) { return reinterpret_cast<std::uint8_t*>(column(a).data()); }
+  const std::uint8_t* flags(Attr a) const { return reinterpret_cast<const std::uint8_t*>(column(a).data()); }
+  const std::uint64_t* ids() const { return reinterpret_cast<const std::uint64_t*>(column(Attr::Id).data()); }
+
+  // Appends `count` zero-filled particles with fresh ids (in increasing
+  // order) and returns the index of the first. Ids are never reused.
+  std::size_t add(std::size_t count);
+  // Keeps particle i where keep[i] != 0, preserving order. Parallel.
+  // Returns the number removed.
+  std::size_t compact(std::span<const std::uint8_t> keep);
+  // New particle i is old particle perm[i], for every attribute. Parallel.
+  void permute(std::span<const std::uint32_t> perm);
+  // Reserves room for `count` particles without changing size().
+  void reserve(std::size_t count);
+  // Index of the particle with this id, or size() if none (linear search:
+  // for tests and error reports, not for hot paths).
+  std::size_t find(std::uint64_t id) const;
+
+  // Bytes per particle of the allocated attributes (uniform mass: zero).
+  std::size_t bytes_per_particle() const;
+  std::uint64_t next_id() const { return next_id_; }
+
+ private:
+  AlignedBuffer& column(Attr a) { return columns_[static_cast<int>(a)]; }
+  const AlignedBuffer& column(Attr a) const { return columns_[static_cast<int>(a)]; }
+  void grow_to(std::size_t capacity);
+  std::size_t column_bytes(Attr a, std::size_t stride) const;
+
+  std::array<AlignedBuffer, kAttrCount> columns_;
+  AttrSet allocated_;
+  std::size_t size_ = 0;
+  std::size_t stride_ = 0;
+  double uniform_mass_ = 1.0;
+  std::uint64_t next_id_ = 0;
+};
+
+}  // namespace partix

@@ -1,0 +1,27 @@
+#pragma once
+#include "partix/core/vec3.hpp"
+#include "partix/forces/force_kernel.hpp"
+
+namespace partix {
+
+struct CentralAttractorDesc {
+  double gm = 1.0;          // G * M, length^3 / time^2
+  Vec3 center{};            // fixed position of the point mass
+  double softening = 0.0;   // Plummer softening length (0: exact Kepler)
+};
+
+// A fixed point mass: a = -GM r / (|r|^2 + eps^2)^(3/2). With eps = 0 this
+// is the Kepler problem.
+class CentralAttractor final : public ForceKernel {
+ public:
+  explicit CentralAttractor(const CentralAttractorDesc& d) : d_(d) {}
+  std::string_view name() const override { return "central_attractor"; }
+  void accumulate(const ForceState& s, double* a) const override;
+  bool has_potential() const override { return true; }
+  double potential(const ForceState& s) const override;
+
+ private:
+  CentralAttractorDesc d_;
+};
+
+}  // namespace partix

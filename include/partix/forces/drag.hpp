@@ -1,0 +1,22 @@
+#pragma once
+#include "partix/forces/force_kernel.hpp"
+
+namespace partix {
+
+struct DragDesc {
+  double linear = 0.0;     // k1: force -k1 v, mass / time
+  double quadratic = 0.0;  // k2: force -k2 |v| v, mass / length
+};
+
+// Linear and quadratic drag against a fluid at rest.
+class Drag final : public ForceKernel {
+ public:
+  explicit Drag(const DragDesc& d) : d_(d) {}
+  std::string_view name() const override { return "drag"; }
+  void accumulate(const ForceState& s, double* a) const override;
+
+ private:
+  DragDesc d_;
+};
+
+}  // namespace partix

@@ -1,0 +1,55 @@
+#pragma once
+// The one interface every force kernel implements.
+//
+// A kernel declares what it needs, adds its accelerations for a given state
+// (which may be an integrator's stage, not the store's own arrays), and may
+// report its potential energy. Each kernel writes only the acceleration
+// slots of the particles it owns in a pass, summing in a fixed order, so
+// results do not depend on the thread count.
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string_view>
+
+#include "partix/core/attributes.hpp"
+#include "partix/core/particle_store.hpp"
+
+namespace partix {
+
+// Spatial structures a kernel may ask the system to keep up to date.
+enum class Spatial : std::uint8_t { None, Grid, KdTree, Octree };
+
+struct KernelNeeds {
+  AttrSet attributes;              // attributes read beyond position/velocity
+  Spatial spatial = Spatial::None; // structure to rebuild before integrating
+};
+
+// A state of the system as a kernel reads it. x and v are full 3*stride
+// blocks in the store's layout: component c of particle i is at c*stride+i.
+struct ForceState {
+  const ParticleStore& store;  // masses, radii, ids, pinned flags
+  const double* x;
+  const double* v;
+  double t;
+  std::size_t n() const { return store.size(); }
+  std::size_t stride() const { return store.stride(); }
+  double mass(std::size_t i) const { return store.mass(i); }
+};
+
+class ForceKernel {
+ public:
+  virtual ~ForceKernel() = default;
+  virtual std::string_view name() const = 0;
+  virtual KernelNeeds needs() const { return {}; }
+  // Adds this kernel's acceleration to a (3*stride block).
+  virtual void accumulate(const ForceState& s, double* a) const = 0;
+  virtual bool has_potential() const { return false; }
+  virtual double potential(const ForceState&) const { return 0.0; }
+  // Called after particles are removed or reordered: old_index[new] gives
+  // the previous index of each surviving particle. Kernels that hold
+  // particle indices (springs) remap them here.
+  virtual void on_reindex(std::span<const std::uint32_t> /*old_index*/, std::size_t /*old_size*/) {}
+};
+
+}  // namespace partix

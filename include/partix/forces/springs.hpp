@@ -1,0 +1,39 @@
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "partix/forces/force_kernel.hpp"
+
+namespace partix {
+
+struct Spring {
+  std::uint32_t a = 0;        // particle index
+  std::uint32_t b = 0;        // particle index
+  double rest_length = 0.0;   // length units
+  double stiffness = 0.0;     // ks, force / length
+  double damping = 0.0;       // kd, force * time / length, along the axis
+};
+
+// Damped Hooke springs: F_a = -[ks (|l| - r) + kd (dl/dt . l)/|l|] l/|l|,
+// l = x_a - x_b, and F_b = -F_a. For determinism each particle sums its
+// own incident springs in a fixed order (a CSR adjacency), so no two tasks
+// write one slot.
+class Springs final : public ForceKernel {
+ public:
+  explicit Springs(std::vector<Spring> springs);
+  std::string_view name() const override { return "springs"; }
+  void accumulate(const ForceState& s, double* a) const override;
+  bool has_potential() const override { return true; }
+  double potential(const ForceState& s) const override;
+  void on_reindex(std::span<const std::uint32_t> old_index, std::size_t old_size) override;
+  const std::vector<Spring>& springs() const { return springs_; }
+
+ private:
+  void build_adjacency();
+  std::vector<Spring> springs_;
+  std::vector<std::uint32_t> offsets_;  // CSR over particles
+  std::vector<std::uint32_t> incident_; // spring indices, in spring order
+  std::uint32_t max_index_ = 0;
+};
+
+}  // namespace partix

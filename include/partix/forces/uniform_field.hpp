@@ -1,0 +1,24 @@
+#pragma once
+#include "partix/core/vec3.hpp"
+#include "partix/forces/force_kernel.hpp"
+
+namespace partix {
+
+struct UniformFieldDesc {
+  Vec3 g{0.0, 0.0, -9.81};  // acceleration, length / time^2
+};
+
+// Constant acceleration g on every unpinned particle (potential -m g.x).
+class UniformField final : public ForceKernel {
+ public:
+  explicit UniformField(const UniformFieldDesc& d) : d_(d) {}
+  std::string_view name() const override { return "uniform_field"; }
+  void accumulate(const ForceState& s, double* a) const override;
+  bool has_potential() const override { return true; }
+  double potential(const ForceState& s) const override;
+
+ private:
+  UniformFieldDesc d_;
+};
+
+}  // namespace partix

@@ -1,0 +1,35 @@
+#pragma once
+// CSV outputs: diagnostics rows and particle snapshots, every value with 17
+// significant digits so that two runs compare bit for bit.
+#include <cstdio>
+#include <string>
+
+#include "partix/system.hpp"
+
+namespace partix {
+
+// Appends one row per call to DIR/diagnostics.csv (header on creation):
+// step, time, n, kinetic, potential, energy, px, py, pz, lx, ly, lz.
+class DiagnosticsWriter {
+ public:
+  explicit DiagnosticsWriter(const std::string& path);
+  ~DiagnosticsWriter();
+  DiagnosticsWriter(const DiagnosticsWriter&) = delete;
+  DiagnosticsWriter& operator=(const DiagnosticsWriter&) = delete;
+  void write(const Diagnostics& d);
+
+ private:
+  std::FILE* f_ = nullptr;
+  std::string path_;
+};
+
+// Writes id, x, y, z, vx, vy, vz, ax, ay, az, then mass and radius where the
+// store has them. Written to a temporary name and renamed, so a snapshot on
+// disk is always whole.
+void write_snapshot_csv(const System& sys, const std::string& path);
+
+// Appends a number with 17 significant digits (shortest exact for doubles
+// is not needed; fixed precision keeps columns comparable).
+void append_number(std::string& out, double v);
+
+}  // namespace partix

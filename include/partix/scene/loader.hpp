@@ -1,0 +1,18 @@
+#pragma once
+// TOML scene files: parse, validate every key (type, range, unknown keys)
+// and report errors as "file:line:col: key 'a.b': what was expected".
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "partix/scene/scene_desc.hpp"
+
+namespace partix {
+
+// Reads and validates a scene file. `overrides` are "section.key=value"
+// strings applied before validation (the CLI's --set). Throws SceneError.
+SceneDesc load_scene(const std::string& path, std::span<const std::string> overrides = {});
+// Same for text in memory; `source` names it in messages.
+SceneDesc parse_scene(std::string_view text, const std::string& source, std::span<const std::string> overrides = {});
+
+}  // namespace partix

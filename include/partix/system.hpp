@@ -1,0 +1,120 @@
+#pragma once
+// System: the particle store plus force kernels, colliders, emitters and an
+// integrator; step() is the particle-system loop of ARCHITECTURE.md.
+#include <oneapi/tbb/task_arena.h>
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "partix/core/particle_store.hpp"
+#include "partix/core/vec3.hpp"
+#include "partix/forces/force_kernel.hpp"
+#include "partix/integrate/integrator.hpp"
+#include "partix/system/collider.hpp"
+#include "partix/system/emitter.hpp"
+#include "partix/system/profile.hpp"
+
+namespace partix {
+
+struct CullDesc {
+  std::optional<Vec3> bounds_min;  // particles leaving [min, max] are removed
+  std::optional<Vec3> bounds_max;
+};
+
+struct SystemDesc {
+  double dt = 1e-3;                   // time step
+  std::string integrator = "leapfrog"; // see integrator_names()
+  std::uint64_t seed = 1;             // seeds emitters
+  double uniform_mass = 1.0;          // mass of every particle without a Mass attribute
+  AttrSet attributes;                 // attributes to allocate beyond what kernels declare
+  CullDesc cull;
+  int threads = 0;                    // 0: the caller's arena (or TBB's default)
+};
+
+struct Diagnostics {
+  std::int64_t step = 0;
+  double time = 0.0;
+  std::size_t n = 0;
+  double kinetic = 0.0;
+  double potential = 0.0;
+  double energy() const { return kinetic + potential; }
+  Vec3 momentum{};
+  Vec3 angular_momentum{};
+};
+
+class System final : public Derivatives {
+ public:
+  explicit System(const SystemDesc& desc);
+  ~System() override;
+  System(const System&) = delete;
+  System& operator=(const System&) = delete;
+
+  ParticleStore& store() { return store_; }
+  const ParticleStore& store() const { return store_; }
+
+  // Set-up. Each addition allocates the attributes it declares.
+  void add_kernel(std::unique_ptr<ForceKernel> k);
+  void add_collider(const ColliderDesc& c) { colliders_.push_back(c); }
+  void add_emitter(const EmitterDesc& e);
+  // Called in the observe phase after every step (and by observe_now()).
+  void add_observer(std::function<void(System&)> f) { observers_.push_back(std::move(f)); }
+  // Runs every step inside the host's arena, so the host owns the threads.
+  void set_arena(oneapi::tbb::task_arena* arena) { host_arena_ = arena; }
+
+  // One step of dt: emit, rebuild, integrate, collide, cull, observe.
+  void step();
+  // Runs the observers on the current state (the initial state, typically).
+  void observe_now();
+  // Makes the acceleration attribute match the current state (snapshots).
+  void ensure_accelerations();
+  // Derivatives: zero, sum of kernels, pinned particles held.
+  void accelerations(const double* x, const double* v, double t, double* a) override;
+
+  Diagnostics diagnostics() const;
+  double time() const { return time_; }
+  double dt() const { return desc_.dt; }
+  void set_dt(double dt) { desc_.dt = dt; }
+  std::int64_t step_index() const { return step_; }
+  std::uint64_t emitted() const { return emitted_; }
+  std::uint64_t culled() const { return culled_; }
+  const Integrator& integrator() const { return *integrator_; }
+  const std::vector<std::unique_ptr<ForceKernel>>& kernels() const { return kernels_; }
+  std::span<const ColliderDesc> colliders() const { return colliders_; }
+  std::size_t emitter_count() const { return emitters_.size(); }
+  const Profile& profile() const { return profile_; }
+  const SystemDesc& desc() const { return desc_; }
+
+ private:
+  template <class F>
+  void in_arena(F&& f);
+  void emit();
+  void rebuild();
+  void integrate();
+  void collide();
+  void cull();
+  void observe();
+  void check_finite() const;
+
+  SystemDesc desc_;
+  ParticleStore store_;
+  std::vector<std::unique_ptr<ForceKernel>> kernels_;
+  std::vector<ColliderDesc> colliders_;
+  std::vector<Emitter> emitters_;
+  std::vector<std::function<void(System&)>> observers_;
+  std::unique_ptr<Integrator> integrator_;
+  std::unique_ptr<oneapi::tbb::task_arena> own_arena_;
+  oneapi::tbb::task_arena* host_arena_ = nullptr;
+  Profile profile_;
+  double time_ = 0.0;
+  std::int64_t step_ = 0;
+  bool a_valid_ = false;
+  std::uint64_t emitted_ = 0;
+  std::uint64_t culled_ = 0;
+};
+
+}  // namespace partix

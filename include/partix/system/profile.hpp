@@ -1,0 +1,42 @@
+#pragma once
+// Wall time per named phase or kernel, for `partix run --profile`.
+#include <chrono>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace partix {
+
+class Profile {
+ public:
+  struct Entry {
+    std::string name;
+    std::int64_t calls = 0;
+    double total_s = 0.0;
+  };
+  void record(std::string_view name, double seconds);
+  const std::vector<Entry>& entries() const { return entries_; }
+  const Entry* find(std::string_view name) const;
+
+ private:
+  std::vector<Entry> entries_;  // in first-recorded order: phases, then kernels
+};
+
+// Records the lifetime of the scope under a name.
+class ScopedTimer {
+ public:
+  ScopedTimer(Profile& p, std::string_view name) : p_(p), name_(name), t0_(std::chrono::steady_clock::now()) {}
+  ~ScopedTimer() {
+    p_.record(name_, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count());
+  }
+  ScopedTimer(const ScopedTimer&) = delete;
+  ScopedTimer& operator=(const ScopedTimer&) = delete;
+
+ private:
+  Profile& p_;
+  std::string_view name_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
+}  // namespace partix
