@@ -1,1 +1,13 @@
+find_package(benchmark REQUIRED)
 
+set(PARTIX_BENCHMARKS bench_integrators bench_store)
+foreach(name IN LISTS PARTIX_BENCHMARKS)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE partix benchmark::benchmark partix_flags)
+  if(PARTIX_BUILD_TESTS)
+    # Every benchmark runs once at a tiny size in the test suite, so the
+    # programs keep working; the figures come from full runs by hand.
+    add_test(NAME smoke.${name} COMMAND ${name} --benchmark_min_time=0.001)
+    set_tests_properties(smoke.${name} PROPERTIES ENVIRONMENT PARTIX_BENCH_TINY=1 LABELS bench)
+  endif()
+endforeach()

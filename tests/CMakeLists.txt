@@ -1,1 +1,31 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+add_executable(partix_tests
+  test_store.cpp
+  test_kernels.cpp
+  test_integrators.cpp
+  test_physics.cpp
+  test_colliders.cpp
+  test_determinism.cpp
+  test_scene_errors.cpp
+  test_cli.cpp
+  test_hello.cpp
+)
+target_link_libraries(partix_tests PRIVATE partix GTest::gtest_main partix_flags)
+target_compile_definitions(partix_tests PRIVATE
+  PARTIX_EXE="$<TARGET_FILE:partix_cli>"
+  PARTIX_SCENES="${PROJECT_SOURCE_DIR}/scenes")
+add_dependencies(partix_tests partix_cli)
+# Discovery when ctest runs, not at build time: the sanitizer build stays a
+# plain build step.
+gtest_discover_tests(partix_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
+
+# The downstream find_package(partix) example against a staged install. Not
+# in sanitizer builds: the host would need the sanitizer runtime too.
+if(NOT PARTIX_SANITIZE)
+  add_test(NAME embed.find_package
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/embed_example.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+            ${PROJECT_BINARY_DIR}/embed-staging)
+  set_tests_properties(embed.find_package PROPERTIES LABELS embed TIMEOUT 600)
+endif()

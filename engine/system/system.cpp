@@ -103,8 +103,9 @@ void System::cull() {
   parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
       if (by_age) {
+        // Lifetime 0 (how placed, not emitted, particles start) means no limit.
         age[i] += desc_.dt;
-        if (age[i] >= life[i]) keep[i] = 0;
+        if (life[i] > 0.0 && age[i] >= life[i]) keep[i] = 0;
       }
       if (by_bounds)
         for (int c = 0; c < 3; ++c)

@@ -22,8 +22,8 @@
 namespace partix {
 
 struct CullDesc {
-  std::optional<Vec3> bounds_min;  // particles leaving [min, max] are removed
-  std::optional<Vec3> bounds_max;
+  std::optional<Vec3> bounds_min{};  // particles leaving [min, max] are removed
+  std::optional<Vec3> bounds_max{};
 };
 
 struct SystemDesc {
@@ -102,10 +102,10 @@ class System final : public Derivatives {
 
   SystemDesc desc_;
   ParticleStore store_;
-  std::vector<std::unique_ptr<ForceKernel>> kernels_;
-  std::vector<ColliderDesc> colliders_;
-  std::vector<Emitter> emitters_;
-  std::vector<std::function<void(System&)>> observers_;
+  std::vector<std::unique_ptr<ForceKernel>> kernels_{};
+  std::vector<ColliderDesc> colliders_{};
+  std::vector<Emitter> emitters_{};
+  std::vector<std::function<void(System&)>> observers_{};
   std::unique_ptr<Integrator> integrator_;
   std::unique_ptr<oneapi::tbb::task_arena> own_arena_;
   oneapi::tbb::task_arena* host_arena_ = nullptr;

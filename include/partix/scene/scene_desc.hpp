@@ -23,8 +23,8 @@ namespace partix {
 struct BodyDesc {
   Vec3 position{};
   Vec3 velocity{};
-  std::optional<double> mass;    // unset: the uniform mass
-  std::optional<double> radius;  // unset: the uniform radius (if any)
+  std::optional<double> mass{};    // unset: the uniform mass
+  std::optional<double> radius{};  // unset: the uniform radius (if any)
   bool pinned = false;
 };
 
@@ -34,7 +34,7 @@ struct RopeDesc {
   int count = 20;
   Vec3 start{0.0, 0.0, 0.0};
   Vec3 end{1.0, 0.0, 0.0};
-  std::optional<double> mass;  // per particle; unset: the uniform mass
+  std::optional<double> mass{};  // per particle; unset: the uniform mass
   double stiffness = 1e3;      // ks, force / length
   double damping = 1.0;        // kd, force * time / length
   bool pin_start = true;
@@ -48,7 +48,7 @@ struct OrbitDesc {
   double eccentricity = 0.0;
   double gm = 1.0;             // the attractor's GM (the loader takes the scene's)
   Vec3 center{};
-  std::optional<double> mass;
+  std::optional<double> mass{};
 };
 
 using GeneratorDesc = std::variant<RopeDesc, OrbitDesc>;
@@ -58,8 +58,8 @@ using GeneratorDesc = std::variant<RopeDesc, OrbitDesc>;
 struct SpringsDesc {
   double stiffness = 1.0;
   double damping = 0.0;
-  std::optional<double> rest_length;  // unset: each spring's initial length
-  std::vector<std::array<std::uint32_t, 2>> pairs;
+  std::optional<double> rest_length{};  // unset: each spring's initial length
+  std::vector<std::array<std::uint32_t, 2>> pairs{};
 };
 
 using ForceDesc = std::variant<UniformFieldDesc, DragDesc, SpringsDesc, CentralAttractorDesc>;
@@ -75,12 +75,12 @@ struct SceneDesc {
   SystemDesc system;                 // dt, integrator, seed, uniform mass, cull, threads
   std::int64_t steps = 1000;
   OutputDesc output;
-  std::optional<double> radius;      // uniform particle radius: allocates radii
-  std::vector<BodyDesc> bodies;
-  std::vector<GeneratorDesc> generators;
-  std::vector<ForceDesc> forces;
-  std::vector<ColliderDesc> colliders;
-  std::vector<EmitterDesc> emitters;
+  std::optional<double> radius{};      // uniform particle radius: allocates radii
+  std::vector<BodyDesc> bodies{};
+  std::vector<GeneratorDesc> generators{};
+  std::vector<ForceDesc> forces{};
+  std::vector<ColliderDesc> colliders{};
+  std::vector<EmitterDesc> emitters{};
 };
 
 // Builds the system: allocates what the scene needs, places particles,

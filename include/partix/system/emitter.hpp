@@ -19,7 +19,8 @@ struct EmitterDesc {
   EmitShape shape = EmitShape::Point;
   Vec3 center{};                   // point / sphere / disk centre
   double radius = 0.0;             // sphere or disk radius
-  Vec3 box_min{}, box_max{};       // box shape
+  Vec3 box_min{};                  // box shape: lower corner
+  Vec3 box_max{};                  // box shape: upper corner
   Vec3 direction{0.0, 0.0, 1.0};   // mean velocity direction (disk normal too)
   double speed = 1.0;              // mean speed
   double speed_spread = 0.0;       // speed uniform in speed +- spread

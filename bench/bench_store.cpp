@@ -1,0 +1,82 @@
+// Particle store throughput at N = 1e6: add, remove (compacting a random
+// half) and reorder (a random permutation), 1 and 2 threads.
+#include <oneapi/tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <numeric>
+#include <random>
+
+#include "bench_common.hpp"
+#include "partix/core/particle_store.hpp"
+
+namespace {
+
+using partix::Attr;
+using partix::ParticleStore;
+
+// The attributes of a typical granular scene: all of the standard ones.
+ParticleStore full_store(std::size_t n) {
+  ParticleStore s;
+  s.allocate({Attr::Mass, Attr::Radius, Attr::Age, Attr::Lifetime, Attr::Pinned});
+  s.add(n);
+  return s;
+}
+
+template <class Setup, class Op>
+void timed(benchmark::State& st, Setup&& setup, Op&& op) {
+  oneapi::tbb::task_arena arena(static_cast<int>(st.range(1)));
+  const auto n = static_cast<std::size_t>(st.range(0));
+  for (auto _ : st) {
+    auto ctx = setup(n);
+    const auto t0 = std::chrono::steady_clock::now();
+    arena.execute([&] { op(ctx); });
+    st.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    benchmark::DoNotOptimize(ctx);
+  }
+  partix::bench::rate(st, "particles_per_second", static_cast<double>(n));
+}
+
+void store_add(benchmark::State& st) {
+  timed(st, [](std::size_t n) { return std::make_pair(full_store(0), n); },
+        [](auto& c) { c.first.add(c.second); });
+}
+
+void store_remove(benchmark::State& st) {
+  timed(st,
+        [](std::size_t n) {
+          std::vector<std::uint8_t> keep(n);
+          std::mt19937 rng(1);
+          for (auto& k : keep) k = rng() & 1;
+          return std::make_pair(full_store(n), keep);
+        },
+        [](auto& c) { c.first.compact(c.second); });
+}
+
+void store_reorder(benchmark::State& st) {
+  timed(st,
+        [](std::size_t n) {
+          std::vector<std::uint32_t> perm(n);
+          std::iota(perm.begin(), perm.end(), 0u);
+          std::shuffle(perm.begin(), perm.end(), std::mt19937(2));
+          return std::make_pair(full_store(n), perm);
+        },
+        [](auto& c) { c.first.permute(c.second); });
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using Fn = void (*)(benchmark::State&);
+  const std::pair<const char*, Fn> cases[] = {
+      {"store/add", store_add}, {"store/remove", store_remove}, {"store/reorder", store_reorder}};
+  for (auto [name, fn] : cases) {
+    auto* b = benchmark::RegisterBenchmark(name, fn);
+    b->ArgNames({"N", "threads"})->UseManualTime()->Unit(benchmark::kMillisecond);
+    for (long n : partix::bench::sizes({1'000'000}))
+      for (long t : partix::bench::thread_counts()) b->Args({n, t});
+  }
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+}

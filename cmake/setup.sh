@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Sets partix up on Debian 12 and runs it.
+#   bash cmake/setup.sh run SCENE [partix run options]   build, then run a scene
+#   bash cmake/setup.sh test                             build, then the whole test suite
+# Installs missing Debian packages (as root, or through sudo), configures
+# and builds Release in build/. PARTIX_SANITIZE=address,undefined (or
+# thread) builds that configuration in build-<name>/ instead. CI=true turns
+# warnings into errors.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(build-essential cmake ninja-build pkg-config libtbb-dev libeigen3-dev libnanoflann-dev
+          libbenchmark-dev libgtest-dev libtomlplusplus-dev libcli11-dev)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  echo "partix setup: installing ${missing[*]}"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+sanitize="${PARTIX_SANITIZE:-}"
+build=build
+build_type=Release
+if [ -n "$sanitize" ]; then
+  build="build-${sanitize//,/-}"
+  build_type=RelWithDebInfo
+fi
+werror=OFF
+[ "${CI:-}" = "true" ] && werror=ON
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE="$build_type" -DPARTIX_WERROR="$werror" \
+  -DPARTIX_SANITIZE="$sanitize" >/dev/null
+cmake --build "$build" -j2
+
+mode="${1:-}"
+[ $# -gt 0 ] && shift
+case "$mode" in
+  run) exec "$build/bin/partix" run "$@" ;;
+  test) exec ctest --test-dir "$build" -j2 --output-on-failure ;;
+  "") ;;
+  *) echo "usage: bash cmake/setup.sh [run SCENE [options] | test]" >&2; exit 64 ;;
+esac

@@ -1,0 +1,71 @@
+#include <gtest/gtest.h>
+
+#include <oneapi/tbb/task_arena.h>
+
+#include <filesystem>
+
+#include "test_util.hpp"
+
+namespace partix {
+namespace {
+
+std::vector<std::string> scene_files() {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(PARTIX_SCENES))
+    if (e.path().extension() == ".toml") out.push_back(e.path().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::uint64_t run_hash(SceneDesc s, int threads, int steps) {
+  s.system.threads = threads;
+  auto sys = build_system(s);
+  for (int k = 0; k < steps; ++k) sys->step();
+  return test::state_hash(sys->store());
+}
+
+// Every shipped scene gives the same bits with 1, 2 and more threads than
+// cores.
+TEST(Determinism, EverySceneSameBitsAcrossThreadCounts) {
+  const auto files = scene_files();
+  ASSERT_GE(files.size(), 4u);
+  for (const std::string& f : files) {
+    const SceneDesc s = load_scene(f);
+    const int steps = static_cast<int>(std::min<std::int64_t>(s.steps, 400));
+    const std::uint64_t h1 = run_hash(s, 1, steps);
+    EXPECT_EQ(run_hash(s, 2, steps), h1) << f;
+    EXPECT_EQ(run_hash(s, 5, steps), h1) << f;
+  }
+}
+
+// Large enough that every kernel splits into many tasks; compared exactly
+// after every step, through a host-supplied arena.
+TEST(Determinism, LockstepOneVersusManyThreadsEveryStep) {
+  SceneDesc s;
+  s.system.dt = 1e-3;
+  s.system.integrator = "rk4";
+  s.generators.push_back(RopeDesc{.count = 30000, .end = {30, 0, 0}, .stiffness = 100.0, .damping = 0.1});
+  s.forces.push_back(UniformFieldDesc{});
+  s.forces.push_back(DragDesc{.linear = 0.01, .quadratic = 0.01});
+  s.forces.push_back(CentralAttractorDesc{.gm = 3.0, .center = {10, 0, -2}, .softening = 0.1});
+  s.emitters.push_back(EmitterDesc{.rate = 2e6, .shape = EmitShape::Box, .box_min = {-1, -1, -1},
+                                   .box_max = {1, 1, 1}, .cone_angle = 90, .lifetime = 0.01,
+                                   .lifetime_spread = 0.005});
+  s.colliders.push_back(PlaneDesc{.point = {0, 0, -0.5}, .restitution = 0.7, .friction = 0.1});
+  oneapi::tbb::task_arena one(1), many(4);
+  auto a = build_system(s), b = build_system(s);
+  a->set_arena(&one);
+  b->set_arena(&many);
+  for (int k = 0; k < 40; ++k) {
+    a->step();
+    b->step();
+    ASSERT_EQ(test::state_hash(a->store()), test::state_hash(b->store())) << "step " << k;
+    const Diagnostics da = a->diagnostics(), db = b->diagnostics();
+    ASSERT_EQ(da.energy(), db.energy());
+    ASSERT_EQ(da.angular_momentum, db.angular_momentum);
+  }
+  EXPECT_GT(a->culled(), 0u);
+}
+
+}  // namespace
+}  // namespace partix

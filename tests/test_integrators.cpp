@@ -1,0 +1,111 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "test_util.hpp"
+
+namespace partix {
+namespace {
+
+// Global error at T of the unit oscillator x'' = -x, x(0) = 1, v(0) = 0.
+double oscillator_error(const std::string& method, int steps, double T) {
+  auto sys = build_system(test::oscillator_scene(method, T / steps));
+  for (int k = 0; k < steps; ++k) sys->step();
+  const ParticleStore& s = sys->store();
+  const double x = s.component(Attr::Position, 0)[1], v = s.component(Attr::Velocity, 0)[1];
+  return std::hypot(x - std::cos(T), v + std::sin(T));
+}
+
+// Least-squares slope of log(error) against log(dt).
+double observed_order(const std::string& method) {
+  const double T = 5.0;
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  const int counts[] = {100, 200, 400, 800, 1600};
+  for (int n : counts) {
+    const double lx = std::log(T / n), ly = std::log(oscillator_error(method, n, T));
+    sx += lx, sy += ly, sxx += lx * lx, sxy += lx * ly;
+  }
+  const double m = std::size(counts);
+  return (m * sxy - sx * sy) / (m * sxx - sx * sx);
+}
+
+struct OrderCase {
+  const char* method;
+  double order;
+};
+
+void PrintTo(const OrderCase& c, std::ostream* os) { *os << c.method; }
+
+class ConvergenceOrder : public ::testing::TestWithParam<OrderCase> {};
+
+TEST_P(ConvergenceOrder, MatchesTheory) {
+  const OrderCase c = GetParam();
+  const double p = observed_order(c.method);
+  EXPECT_NEAR(p, c.order, 0.15) << c.method;
+  EXPECT_EQ(make_integrator(c.method)->order(), static_cast<int>(c.order));
+}
+
+INSTANTIATE_TEST_SUITE_P(Integrators, ConvergenceOrder,
+                         ::testing::Values(OrderCase{"euler", 1}, OrderCase{"semi-implicit-euler", 1},
+                                           OrderCase{"midpoint", 2}, OrderCase{"rk4", 4},
+                                           OrderCase{"leapfrog", 2}),
+                         [](const auto& param_info) {
+                           std::string n = param_info.param.method;
+                           for (char& ch : n)
+                             if (ch == '-') ch = '_';
+                           return n;
+                         });
+
+TEST(Integrators, EveryNameIsConstructible) {
+  for (std::string_view n : integrator_names()) {
+    auto m = make_integrator(n);
+    ASSERT_TRUE(m) << n;
+    EXPECT_EQ(m->name(), n);
+    EXPECT_FALSE(m->doc().empty());
+  }
+  EXPECT_EQ(make_integrator("no-such-method"), nullptr);
+}
+
+struct EnergyTrace {
+  double max_early = 0.0;  // max |dE/E| over the first 10 orbits
+  double max_late = 0.0;   // ... over the last 10
+  double max_all = 0.0;
+  double final_rel = 0.0;  // signed (E_end - E0) / |E0|
+};
+
+EnergyTrace kepler_energy(const std::string& method, int steps_per_orbit, int orbits) {
+  const double period = 2.0 * std::numbers::pi;
+  auto sys = build_system(test::kepler_scene(method, period / steps_per_orbit, 0.5));
+  const double e0 = sys->diagnostics().energy();
+  EnergyTrace tr;
+  for (int orbit = 0; orbit < orbits; ++orbit)
+    for (int k = 0; k < steps_per_orbit; ++k) {
+      sys->step();
+      if (k % 10) continue;
+      const double rel = std::abs(sys->diagnostics().energy() - e0) / std::abs(e0);
+      tr.max_all = std::max(tr.max_all, rel);
+      if (orbit < 10) tr.max_early = std::max(tr.max_early, rel);
+      if (orbit >= orbits - 10) tr.max_late = std::max(tr.max_late, rel);
+    }
+  tr.final_rel = (sys->diagnostics().energy() - e0) / std::abs(e0);
+  return tr;
+}
+
+TEST(Integrators, LeapfrogKeplerEnergyErrorIsBoundedOver100Orbits) {
+  const EnergyTrace tr = kepler_energy("leapfrog", 1000, 100);
+  EXPECT_LT(tr.max_all, 1e-3);
+  // Bounded, not drifting: the late error envelope is no larger than the
+  // early one (a secular drift would grow it tenfold over 100 orbits).
+  EXPECT_LT(tr.max_late, 1.5 * tr.max_early);
+}
+
+TEST(Integrators, ForwardEulerKeplerEnergyGrows) {
+  const EnergyTrace tr = kepler_energy("euler", 1000, 10);
+  EXPECT_GT(tr.final_rel, 0.05);  // the orbit gains energy and spirals out
+  const EnergyTrace lf = kepler_energy("leapfrog", 1000, 10);
+  EXPECT_GT(tr.max_all, 100 * lf.max_all);
+}
+
+}  // namespace
+}  // namespace partix

@@ -1,0 +1,95 @@
+#include <gtest/gtest.h>
+
+#include "partix/partix.hpp"
+
+namespace partix {
+namespace {
+
+// Parses text as scene "bad.toml" and returns the error message ("" if it
+// loaded).
+std::string error_of(const std::string& text, std::vector<std::string> sets = {}) {
+  try {
+    const SceneDesc s = parse_scene(text, "bad.toml", sets);
+    build_system(s);
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+#define EXPECT_HAS(msg, part) EXPECT_NE((msg).find(part), std::string::npos) << "message: " << (msg)
+
+TEST(SceneErrors, UnknownKeyNamesFileLineAndKey) {
+  const std::string m = error_of("[simulation]\ndt = 0.1\ndtt = 0.2\n");
+  EXPECT_HAS(m, "bad.toml:3:");
+  EXPECT_HAS(m, "'simulation.dtt'");
+  EXPECT_HAS(m, "unknown key");
+  EXPECT_HAS(error_of("colour = 3\n"), "'colour': unknown key");
+  EXPECT_HAS(error_of("[[forces]]\ntype = \"uniform\"\ngee = [0,0,1]\n"), "bad.toml:3:7: key 'forces[0].gee'");
+}
+
+TEST(SceneErrors, WrongTypeSaysWhatWasExpected) {
+  const std::string m = error_of("[simulation]\ndt = \"fast\"\n");
+  EXPECT_HAS(m, "bad.toml:2:");
+  EXPECT_HAS(m, "'simulation.dt'");
+  EXPECT_HAS(m, "expected a number > 0, got \"fast\"");
+  EXPECT_HAS(error_of("[simulation]\nsteps = 1.5\n"), "expected an integer");
+  EXPECT_HAS(error_of("[[bodies]]\nposition = [1, 2]\n"), "expected an array of 3 numbers");
+  EXPECT_HAS(error_of("[[bodies]]\nposition = [0,0,0]\npinned = 1\n"), "expected true or false");
+  EXPECT_HAS(error_of("simulation = 3\n"), "expected a table");
+}
+
+TEST(SceneErrors, OutOfRangeValues) {
+  EXPECT_HAS(error_of("[simulation]\ndt = 0\n"), "bad.toml:2:6: key 'simulation.dt': expected a number > 0, got 0");
+  EXPECT_HAS(error_of("[simulation]\ndt = -0.5\n"), "got -0.5");
+  EXPECT_HAS(error_of("[particles]\nmass = -1\n"), "key 'particles.mass': expected a number > 0, got -1");
+  EXPECT_HAS(error_of("[[bodies]]\nposition = [0,0,0]\nmass = -2.0\n"), "key 'bodies[0].mass'");
+  EXPECT_HAS(error_of("[[colliders]]\ntype = \"plane\"\nrestitution = 1.5\n"), "expected a number in [0, 1]");
+  EXPECT_HAS(error_of("[simulation]\nintegrator = \"verlet2\"\n"), "expected one of \"euler\"");
+  EXPECT_HAS(error_of("[[generators]]\ntype = \"orbit\"\neccentricity = 1.0\n"), "in [0, 1)");
+  EXPECT_HAS(error_of("[cull]\nbounds_min = [0,0,0]\nbounds_max = [1,-1,1]\n"), "below the maximum");
+}
+
+TEST(SceneErrors, MissingRequiredFields) {
+  EXPECT_HAS(error_of("[[bodies]]\nvelocity = [0,0,0]\n"),
+             "bad.toml:1:1: key 'bodies[0].position': missing required key");
+  EXPECT_HAS(error_of("[[forces]]\ngm = 1.0\n"), "key 'forces[0].type': missing required key");
+  EXPECT_HAS(error_of("[[forces]]\ntype = \"springs\"\npairs = [[0, 1]]\n"), "'forces[0].stiffness': missing required key");
+  EXPECT_HAS(error_of("[[forces]]\ntype = \"central\"\n"), "'forces[0].gm': missing required key");
+  EXPECT_HAS(error_of("[[emitters]]\nspeed = 1\n"), "'emitters[0].rate': missing required key");
+}
+
+TEST(SceneErrors, SpringPairsMustNameParticles) {
+  const std::string m = error_of("[[bodies]]\nposition = [0,0,0]\n[[forces]]\ntype = \"springs\"\nstiffness = 1\npairs = [[0, 1]]\n");
+  EXPECT_HAS(m, "bad.toml:3:1: key 'forces[0].pairs'");
+  EXPECT_HAS(m, "pair [0, 1]");
+  EXPECT_HAS(error_of("[[forces]]\ntype = \"springs\"\nstiffness = 1\npairs = [[0, -1]]\n"), "indices >= 0");
+}
+
+TEST(SceneErrors, TomlSyntaxError) {
+  const std::string m = error_of("[simulation\ndt = 1\n");
+  EXPECT_HAS(m, "bad.toml:1:");
+  EXPECT_HAS(m, "TOML syntax error");
+}
+
+TEST(SceneErrors, OverridesAreValidatedAndNamed) {
+  EXPECT_HAS(error_of("[simulation]\ndt = 0.1\n", {"simulation.dt=-1"}),
+             "--set simulation.dt=-1: key 'simulation.dt': expected a number > 0");
+  EXPECT_HAS(error_of("", {"simulation.colour=3"}), "'simulation.colour': unknown key");
+  EXPECT_HAS(error_of("", {"nonsense"}), "expected section.key=value");
+  EXPECT_HAS(error_of("[[forces]]\ntype = \"uniform\"\n", {"forces.3.g=[0,0,1]"}), "not an index");
+  // Unquoted strings are taken as strings; good values load.
+  EXPECT_EQ(error_of("[[forces]]\ntype = \"uniform\"\n", {"simulation.integrator=rk4", "forces.0.g=[0,0,-1]"}), "");
+  const SceneDesc s = parse_scene("", "x", std::vector<std::string>{"simulation.integrator=rk4", "simulation.steps=5"});
+  EXPECT_EQ(s.system.integrator, "rk4");
+  EXPECT_EQ(s.steps, 5);
+}
+
+TEST(SceneErrors, ShippedScenesAreValid) {
+  for (const char* name : {"fountain", "rope", "kepler", "oscillator"})
+    EXPECT_NO_THROW(build_system(load_scene(std::string(PARTIX_SCENES) + "/" + name + ".toml"))) << name;
+  EXPECT_THROW(load_scene("/no/such/file.toml"), SceneError);
+}
+
+}  // namespace
+}  // namespace partix
