@@ -6,16 +6,16 @@ namespace partix {
 using detail::for_segments;
 using detail::seg;
 
-bool ForwardEuler::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) {
+StepResult ForwardEuler::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) {
   if (!a_valid) d.accelerations(s.x, s.v, t, s.a);
   for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
     seg(s.x, b, m) += dt * seg(s.v, b, m);
     seg(s.v, b, m) += dt * seg(s.a, b, m);
   });
-  return false;
+  return {false, dt, dt};
 }
 
-bool Midpoint::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) {
+StepResult Midpoint::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) {
   double* xm = ws_.get(0, s.len, 3);
   double* vm = ws_.get(1, s.len, 3);
   double* am = ws_.get(2, s.len, 3);
@@ -30,10 +30,10 @@ bool Midpoint::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, doubl
     seg(s.x, b, m) += dt * seg(vm, b, m);
     seg(s.v, b, m) += dt * seg(am, b, m);
   });
-  return false;
+  return {false, dt, dt};
 }
 
-bool Rk4::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) {
+StepResult Rk4::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) {
   // sx, sv accumulate the weighted stage derivatives; (xk, vk, ak) is the
   // current stage. Five vectors instead of eight: stages are consumed as
   // soon as the next one is formed.
@@ -69,7 +69,7 @@ bool Rk4::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt)
     seg(s.x, b, m) += h6 * (seg(sx, b, m) + seg(vk, b, m));
     seg(s.v, b, m) += h6 * (seg(sv, b, m) + seg(ak, b, m));
   });
-  return false;
+  return {false, dt, dt};
 }
 
 }  // namespace partix

@@ -6,16 +6,16 @@ namespace partix {
 using detail::for_segments;
 using detail::seg;
 
-bool SemiImplicitEuler::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) {
+StepResult SemiImplicitEuler::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) {
   if (!a_valid) d.accelerations(s.x, s.v, t, s.a);
   for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
     seg(s.v, b, m) += dt * seg(s.a, b, m);
     seg(s.x, b, m) += dt * seg(s.v, b, m);
   });
-  return false;
+  return {false, dt, dt};
 }
 
-bool Leapfrog::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) {
+StepResult Leapfrog::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) {
   // The closing kick's accelerations are reused as the next opening kick's,
   // so a step costs one evaluation. With velocity-dependent forces (drag,
   // damping) they were taken at the half-step velocity: that is the usual
@@ -29,7 +29,7 @@ bool Leapfrog::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, doubl
   });
   d.accelerations(s.x, s.v, t + dt, s.a);
   for_segments(s.len, [&](std::size_t b, Eigen::Index m) { seg(s.v, b, m) += h2 * seg(s.a, b, m); });
-  return true;
+  return {true, dt, dt};
 }
 
 }  // namespace partix

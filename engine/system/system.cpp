@@ -61,7 +61,7 @@ void System::observe_now() {
 void System::emit() {
   ScopedTimer t(profile_, "emit");
   for (Emitter& e : emitters_) {
-    const std::size_t made = e.emit(store_, time_, desc_.dt);
+    const std::size_t made = e.emit(store_, time(), desc_.dt);
     emitted_ += made;
     if (made) a_valid_ = false;
   }
@@ -77,9 +77,15 @@ void System::integrate() {
   ScopedTimer t(profile_, "integrate");
   PhaseSpace s{store_.vec(Attr::Position), store_.vec(Attr::Velocity), store_.vec(Attr::Acceleration),
                store_.vec_len()};
-  a_valid_ = integrator_->step(s, a_valid_, *this, time_, desc_.dt);
+  const StepResult r = integrator_->step(s, a_valid_, *this, time(), desc_.dt);
+  a_valid_ = r.a_valid;
   ++step_;
-  time_ = desc_.dt * static_cast<double>(step_);
+  // Compensated (Neumaier) sum: a million steps keep the clock exact to
+  // round-off instead of drifting by n * eps * t.
+  const double sum = time_ + r.dt_taken;
+  time_comp_ += std::abs(time_) >= std::abs(r.dt_taken) ? (time_ - sum) + r.dt_taken : (r.dt_taken - sum) + time_;
+  time_ = sum;
+  desc_.dt = r.dt_next;
   check_finite();
 }
 
@@ -129,7 +135,7 @@ void System::observe() {
 void System::ensure_accelerations() {
   if (a_valid_) return;
   in_arena([&] {
-    accelerations(store_.vec(Attr::Position), store_.vec(Attr::Velocity), time_, store_.vec(Attr::Acceleration));
+    accelerations(store_.vec(Attr::Position), store_.vec(Attr::Velocity), time(), store_.vec(Attr::Acceleration));
   });
   a_valid_ = true;
 }
@@ -193,12 +199,12 @@ Diagnostics System::diagnostics() const {
   });
   Diagnostics d;
   d.step = step_;
-  d.time = time_;
+  d.time = time();
   d.n = store_.size();
   d.kinetic = sums[0];
   d.momentum = {sums[1], sums[2], sums[3]};
   d.angular_momentum = {sums[4], sums[5], sums[6]};
-  const ForceState s{store_, x, v, time_};
+  const ForceState s{store_, x, v, time()};
   for (const auto& k : kernels_)
     if (k->has_potential()) d.potential += k->potential(s);
   return d;

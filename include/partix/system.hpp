@@ -76,7 +76,7 @@ class System final : public Derivatives {
   void accelerations(const double* x, const double* v, double t, double* a) override;
 
   Diagnostics diagnostics() const;
-  double time() const { return time_; }
+  double time() const { return time_ + time_comp_; }
   double dt() const { return desc_.dt; }
   void set_dt(double dt) { desc_.dt = dt; }
   std::int64_t step_index() const { return step_; }
@@ -111,6 +111,7 @@ class System final : public Derivatives {
   oneapi::tbb::task_arena* host_arena_ = nullptr;
   Profile profile_;
   double time_ = 0.0;
+  double time_comp_ = 0.0;  // compensation term of the running time sum
   std::int64_t step_ = 0;
   bool a_valid_ = false;
   std::uint64_t emitted_ = 0;

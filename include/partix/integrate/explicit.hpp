@@ -10,7 +10,7 @@ class ForwardEuler final : public Integrator {
   std::string_view name() const override { return "euler"; }
   std::string_view doc() const override { return "forward Euler: x += h v, v += h a(x, v); order 1, not symplectic"; }
   int order() const override { return 1; }
-  bool step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) override;
+  StepResult step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) override;
 
  private:
   Workspace ws_;
@@ -21,7 +21,7 @@ class Midpoint final : public Integrator {
   std::string_view name() const override { return "midpoint"; }
   std::string_view doc() const override { return "explicit midpoint (RK2): derivative at the half step; order 2"; }
   int order() const override { return 2; }
-  bool step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) override;
+  StepResult step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) override;
 
  private:
   Workspace ws_;
@@ -32,7 +32,7 @@ class Rk4 final : public Integrator {
   std::string_view name() const override { return "rk4"; }
   std::string_view doc() const override { return "classic fourth-order Runge-Kutta; 4 evaluations per step"; }
   int order() const override { return 4; }
-  bool step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) override;
+  StepResult step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) override;
 
  private:
   Workspace ws_;

@@ -26,6 +26,14 @@ struct PhaseSpace {
   std::size_t len;  // 3*stride
 };
 
+// What one step did. Fixed-step methods take the dt they are given;
+// adaptive methods may take less and propose the next dt.
+struct StepResult {
+  bool a_valid = false;  // s.a holds the accelerations of the new state
+  double dt_taken = 0.0; // the step actually made
+  double dt_next = 0.0;  // the step to try next (fixed-step: the same dt)
+};
+
 class Integrator {
  public:
   virtual ~Integrator() = default;
@@ -33,10 +41,9 @@ class Integrator {
   virtual std::string_view doc() const = 0;
   // Order of the global error (for tests and reports).
   virtual int order() const = 0;
-  // Advances (x, v) from t to t + dt. On entry s.a holds the accelerations
-  // of (x, v) when a_valid is true; the return value says whether s.a holds
-  // the accelerations of the new state on exit.
-  virtual bool step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) = 0;
+  // Advances (x, v) from t by (about) dt. On entry s.a holds the
+  // accelerations of (x, v) when a_valid is true.
+  virtual StepResult step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) = 0;
 };
 
 // Creates an integrator by scene name; nullptr for an unknown name.

@@ -9,7 +9,7 @@ class SemiImplicitEuler final : public Integrator {
   std::string_view name() const override { return "semi-implicit-euler"; }
   std::string_view doc() const override { return "symplectic Euler: v += h a(x, v), then x += h v; order 1"; }
   int order() const override { return 1; }
-  bool step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) override;
+  StepResult step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) override;
 };
 
 class Leapfrog final : public Integrator {
@@ -19,7 +19,7 @@ class Leapfrog final : public Integrator {
     return "leapfrog / velocity Verlet, kick-drift-kick; order 2, symplectic, one evaluation per step";
   }
   int order() const override { return 2; }
-  bool step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) override;
+  StepResult step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) override;
 };
 
 }  // namespace partix
