@@ -4,13 +4,17 @@ add_library(partix
   core/particle_store.cpp
   forces/central_attractor.cpp
   forces/drag.cpp
+  forces/gravity_direct.cpp
+  forces/gravity_tree.cpp
   forces/springs.cpp
   forces/uniform_field.cpp
   integrate/explicit.cpp
   integrate/registry.cpp
   integrate/symplectic.cpp
   io/csv.cpp
+  spatial/octree.cpp
   scene/build.cpp
+  scene/initial_conditions.cpp
   scene/loader.cpp
   scene/toml_reader.cpp
   system/collider.cpp
@@ -26,6 +30,9 @@ target_link_libraries(partix
   PUBLIC TBB::tbb
   PRIVATE Eigen3::Eigen tomlplusplus::tomlplusplus $<BUILD_INTERFACE:partix_flags>)
 target_compile_features(partix PUBLIC cxx_std_20)
+# The gravity sums are simd reductions (#pragma omp simd): their order is
+# fixed at compile time, so results stay identical for any thread count.
+set_source_files_properties(forces/gravity_direct.cpp forces/gravity_tree.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)
 
 if(PARTIX_BUILD_CLI)
   find_package(CLI11 REQUIRED)

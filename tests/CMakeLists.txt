@@ -11,12 +11,18 @@ add_executable(partix_tests
   test_scene_errors.cpp
   test_cli.cpp
   test_hello.cpp
+  test_gravity.cpp
+  test_initial_conditions.cpp
 )
 target_link_libraries(partix_tests PRIVATE partix GTest::gtest_main partix_flags)
 target_compile_definitions(partix_tests PRIVATE
   PARTIX_EXE="$<TARGET_FILE:partix_cli>"
   PARTIX_SCENES="${PROJECT_SOURCE_DIR}/scenes")
 add_dependencies(partix_tests partix_cli)
+if(PARTIX_SANITIZE)
+  # Sanitizers slow the long physics tests tenfold: they run at reduced size.
+  target_compile_definitions(partix_tests PRIVATE PARTIX_SANITIZED=1)
+endif()
 # Discovery when ctest runs, not at build time: the sanitizer build stays a
 # plain build step.
 gtest_discover_tests(partix_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)

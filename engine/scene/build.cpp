@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 
 #include "partix/core/error.hpp"
@@ -45,31 +46,60 @@ void place_orbit(const OrbitDesc& d, Placer& p) {
   p.place(d.center + Vec3{rp, 0.0, 0.0}, {0.0, vp, 0.0}, d.mass, std::nullopt, false);
 }
 
-bool differs(std::optional<double> m, double uniform) { return m && *m != uniform; }
+// Every per-particle mass value the scene will place (unset: the uniform
+// mass). One value: no mass array, that value is the uniform mass.
+std::vector<double> scene_masses(const SceneDesc& s) {
+  const double um = s.system.uniform_mass;
+  std::vector<double> m;
+  for (const BodyDesc& b : s.bodies) m.push_back(b.mass.value_or(um));
+  for (const GeneratorDesc& g : s.generators) {
+    if (const auto* r = std::get_if<RopeDesc>(&g)) m.push_back(r->mass.value_or(um));
+    if (const auto* o = std::get_if<OrbitDesc>(&g)) m.push_back(o->mass.value_or(um));
+    if (const auto* p = std::get_if<PlummerDesc>(&g)) m.push_back(p->mass / static_cast<double>(p->count));
+    if (const auto* d = std::get_if<DiskGalaxyDesc>(&g))
+      for (double v : distinct_masses(*d)) m.push_back(v);
+    if (const auto* pr = std::get_if<GalaxyPairDesc>(&g))
+      for (double v : distinct_masses(pr->galaxy)) m.push_back(v), m.push_back(v * pr->mass_ratio);
+  }
+  for (const EmitterDesc& e : s.emitters) m.push_back(e.mass > 0.0 ? e.mass : um);
+  std::sort(m.begin(), m.end());
+  m.erase(std::unique(m.begin(), m.end()), m.end());
+  return m;
+}
+
+double gravity_constant(const SceneDesc& s) {
+  for (const ForceDesc& f : s.forces)
+    if (const auto* g = std::get_if<GravityDesc>(&f)) return g->G;
+  return 1.0;
+}
+
+void place_set(const ParticleSet& set, Placer& p) {
+  ParticleStore& st = p.store;
+  const std::size_t first = st.add(set.size());
+  const std::vector<double>* src[6] = {&set.x, &set.y, &set.z, &set.vx, &set.vy, &set.vz};
+  for (int c = 0; c < 3; ++c) {
+    std::copy(src[c]->begin(), src[c]->end(), st.component(Attr::Position, c) + first);
+    std::copy(src[3 + c]->begin(), src[3 + c]->end(), st.component(Attr::Velocity, c) + first);
+  }
+  if (st.has(Attr::Mass)) std::copy(set.m.begin(), set.m.end(), st.scalar(Attr::Mass) + first);
+  if (st.has(Attr::Radius)) std::fill_n(st.scalar(Attr::Radius) + first, set.size(), p.uniform_radius);
+}
 
 }  // namespace
 
 AttrSet scene_attributes(const SceneDesc& s) {
   AttrSet a = kCoreAttrs;
   a.insert(s.system.attributes);
-  const double um = s.system.uniform_mass;
+  if (scene_masses(s).size() > 1) a.insert(Attr::Mass);
   for (const BodyDesc& b : s.bodies) {
-    if (differs(b.mass, um)) a.insert(Attr::Mass);
     if (b.radius) a.insert(Attr::Radius);
     if (b.pinned) a.insert(Attr::Pinned);
   }
-  for (const GeneratorDesc& g : s.generators) {
-    if (const auto* r = std::get_if<RopeDesc>(&g)) {
-      if (differs(r->mass, um)) a.insert(Attr::Mass);
-      if (r->pin_start || r->pin_end) a.insert(Attr::Pinned);
-    } else if (differs(std::get<OrbitDesc>(g).mass, um)) {
-      a.insert(Attr::Mass);
-    }
-  }
+  for (const GeneratorDesc& g : s.generators)
+    if (const auto* r = std::get_if<RopeDesc>(&g); r && (r->pin_start || r->pin_end)) a.insert(Attr::Pinned);
   for (const EmitterDesc& e : s.emitters) {
     a.insert(Attr::Age);
     a.insert(Attr::Lifetime);
-    if (e.mass > 0.0 && e.mass != um) a.insert(Attr::Mass);
     if (e.radius_particle > 0.0) a.insert(Attr::Radius);
   }
   if (s.radius) a.insert(Attr::Radius);
@@ -79,15 +109,23 @@ AttrSet scene_attributes(const SceneDesc& s) {
 std::unique_ptr<System> build_system(const SceneDesc& s) {
   SystemDesc desc = s.system;
   desc.attributes = scene_attributes(s);
+  if (const auto masses = scene_masses(s); masses.size() == 1) desc.uniform_mass = masses[0];
   auto sys = std::make_unique<System>(desc);
   Placer placer{sys->store(), s.radius.value_or(0.0)};
   std::vector<Spring> generated;
   for (const BodyDesc& b : s.bodies) placer.place(b.position, b.velocity, b.mass, b.radius, b.pinned);
-  for (const GeneratorDesc& g : s.generators) {
-    if (const auto* r = std::get_if<RopeDesc>(&g))
-      place_rope(*r, placer, generated);
-    else
-      place_orbit(std::get<OrbitDesc>(g), placer);
+  const double G = gravity_constant(s);
+  for (std::size_t k = 0; k < s.generators.size(); ++k) {
+    const GeneratorDesc& g = s.generators[k];
+    // Each generator draws from its own streams of the scene seed.
+    const std::uint64_t stream = 1000 + 64 * k;
+    if (const auto* r = std::get_if<RopeDesc>(&g)) place_rope(*r, placer, generated);
+    if (const auto* o = std::get_if<OrbitDesc>(&g)) place_orbit(*o, placer);
+    if (const auto* p = std::get_if<PlummerDesc>(&g)) place_set(sample_plummer(*p, G, s.system.seed, stream), placer);
+    if (const auto* d = std::get_if<DiskGalaxyDesc>(&g))
+      place_set(sample_disk_galaxy(*d, G, s.system.seed, stream), placer);
+    if (const auto* pr = std::get_if<GalaxyPairDesc>(&g))
+      place_set(sample_galaxy_pair(*pr, G, s.system.seed, stream), placer);
   }
   if (!generated.empty()) sys->add_kernel(std::make_unique<Springs>(std::move(generated)));
   const ParticleStore& st = sys->store();
@@ -95,6 +133,7 @@ std::unique_ptr<System> build_system(const SceneDesc& s) {
     if (const auto* u = std::get_if<UniformFieldDesc>(&f)) sys->add_kernel(std::make_unique<UniformField>(*u));
     if (const auto* d = std::get_if<DragDesc>(&f)) sys->add_kernel(std::make_unique<Drag>(*d));
     if (const auto* c = std::get_if<CentralAttractorDesc>(&f)) sys->add_kernel(std::make_unique<CentralAttractor>(*c));
+    if (const auto* gr = std::get_if<GravityDesc>(&f)) sys->add_kernel(make_gravity(*gr));
     if (const auto* sp = std::get_if<SpringsDesc>(&f)) {
       std::vector<Spring> springs;
       for (const auto& p : sp->pairs) {

@@ -70,8 +70,68 @@ BodyDesc read_body(TableReader r) {
   return b;
 }
 
+SpheroidDesc read_spheroid(TableReader& r, const std::string& prefix, SpheroidDesc d) {
+  d.count = r.integer(prefix + "_count", d.count, 0, kMaxCount);
+  d.mass = r.number(prefix + "_mass", d.mass, kNonNegative);
+  d.scale_radius = r.number(prefix + "_scale", d.scale_radius, kPositive);
+  d.truncation = r.number(prefix + "_truncation", d.truncation, kNonNegative);
+  d.profile = r.choice(prefix + "_profile", "hernquist", {"hernquist", "plummer"}) == "plummer"
+                  ? SpheroidProfile::Plummer
+                  : SpheroidProfile::Hernquist;
+  if ((d.count > 0) != (d.mass > 0)) r.fail(prefix + "_mass", "a component needs both a count > 0 and a mass > 0 (or neither)");
+  if (d.truncation > 0 && d.truncation <= d.scale_radius) r.fail(prefix + "_truncation", "expected 0 (none) or a radius beyond the scale radius");
+  return d;
+}
+
+DiskGalaxyDesc read_disk_galaxy(TableReader& r) {
+  DiskGalaxyDesc d;
+  d.disk_count = r.integer("disk_count", d.disk_count, 0, kMaxCount);
+  d.disk_mass = r.number("disk_mass", d.disk_mass, kPositive);
+  d.scale_length = r.number("scale_length", d.scale_length, kPositive);
+  d.scale_height = r.number("scale_height", d.scale_height, kPositive);
+  d.dispersion = r.number("dispersion", d.dispersion, kUnitOpen);
+  d.disk_truncation = r.number("disk_truncation", d.disk_truncation, Range{1.0, 1e308, false, false});
+  d.bulge = read_spheroid(r, "bulge", d.bulge);
+  d.halo = read_spheroid(r, "halo", d.halo);
+  d.center = r.vec3("center", d.center);
+  d.velocity = r.vec3("velocity", d.velocity);
+  d.spin = r.vec3("spin", d.spin);
+  if (norm(d.spin) == 0.0) r.fail("spin", "expected a non-zero axis");
+  if (d.disk_count == 0) r.fail("disk_count", "expected a disk of at least one particle");
+  return d;
+}
+
 GeneratorDesc read_generator(TableReader r, const SceneDesc& s) {
-  const std::string type = r.require_choice("type", {"rope", "orbit"});
+  const std::string type = r.require_choice("type", {"rope", "orbit", "plummer", "disk_galaxy", "galaxy_pair"});
+  if (type == "plummer") {
+    PlummerDesc d;
+    d.count = r.integer("count", d.count, 1, kMaxCount);
+    d.mass = r.number("mass", d.mass, kPositive);
+    d.scale_radius = r.number("scale_radius", d.scale_radius, kPositive);
+    d.truncation = r.number("truncation", d.truncation, kNonNegative);
+    if (d.truncation > 0 && d.truncation <= 0.1 * d.scale_radius)
+      r.fail("truncation", "expected 0 (none) or a radius beyond 0.1 scale radii");
+    d.center = r.vec3("center", d.center);
+    d.velocity = r.vec3("velocity", d.velocity);
+    r.finish();
+    return d;
+  }
+  if (type == "disk_galaxy") {
+    DiskGalaxyDesc d = read_disk_galaxy(r);
+    r.finish();
+    return d;
+  }
+  if (type == "galaxy_pair") {
+    GalaxyPairDesc d;
+    d.galaxy = read_disk_galaxy(r);
+    d.mass_ratio = r.number("mass_ratio", d.mass_ratio, kPositive);
+    d.pericenter = r.number("pericenter", d.pericenter, kPositive);
+    d.separation = r.number("separation", d.separation, Range{d.pericenter, 1e308, false, false});
+    d.spin2 = r.vec3("spin2", d.spin2);
+    if (norm(d.spin2) == 0.0) r.fail("spin2", "expected a non-zero axis");
+    r.finish();
+    return d;
+  }
   if (type == "rope") {
     RopeDesc d;
     d.count = static_cast<int>(r.integer("count", d.count, 2, kMaxCount));
@@ -104,9 +164,21 @@ GeneratorDesc read_generator(TableReader r, const SceneDesc& s) {
 }
 
 ForceDesc read_force(TableReader r) {
-  const std::string type = r.require_choice("type", {"uniform", "drag", "springs", "central"});
+  const std::string type = r.require_choice("type", {"uniform", "drag", "springs", "central", "gravity"});
   ForceDesc out;
-  if (type == "uniform") {
+  if (type == "gravity") {
+    GravityDesc d;
+    d.solver = r.choice("solver", "barnes-hut", {"barnes-hut", "direct"}) == "direct" ? GravitySolver::Direct
+                                                                                    : GravitySolver::BarnesHut;
+    d.G = r.number("G", d.G, kPositive);
+    d.softening = r.number("softening", d.softening, kNonNegative);
+    // Above ~1.15 an accepted cell could contain its target (l/theta + delta
+    // must exceed the cell's reach sqrt(3)/2 l + delta).
+    d.theta = r.number("theta", d.theta, Range{0.0, 1.15, false, false});
+    d.leaf_size = static_cast<int>(r.integer("leaf_size", d.leaf_size, 1, 1024));
+    d.quadrupole = r.boolean("quadrupole", d.quadrupole);
+    out = d;
+  } else if (type == "uniform") {
     UniformFieldDesc d;
     d.g = r.vec3("g", d.g);
     out = d;
@@ -184,8 +256,15 @@ EmitterDesc read_emitter(TableReader r) {
   return d;
 }
 
+std::size_t galaxy_count(const DiskGalaxyDesc& d) {
+  return static_cast<std::size_t>(d.disk_count + d.bulge.count + d.halo.count);
+}
+
 std::size_t generator_count(const GeneratorDesc& g) {
   if (const auto* rope = std::get_if<RopeDesc>(&g)) return static_cast<std::size_t>(rope->count);
+  if (const auto* p = std::get_if<PlummerDesc>(&g)) return static_cast<std::size_t>(p->count);
+  if (const auto* d = std::get_if<DiskGalaxyDesc>(&g)) return galaxy_count(*d);
+  if (const auto* pr = std::get_if<GalaxyPairDesc>(&g)) return 2 * galaxy_count(pr->galaxy);
   return 1;
 }
 

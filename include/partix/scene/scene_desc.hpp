@@ -12,7 +12,9 @@
 #include "partix/core/vec3.hpp"
 #include "partix/forces/central_attractor.hpp"
 #include "partix/forces/drag.hpp"
+#include "partix/forces/gravity.hpp"
 #include "partix/forces/uniform_field.hpp"
+#include "partix/scene/initial_conditions.hpp"
 #include "partix/system.hpp"
 #include "partix/system/collider.hpp"
 #include "partix/system/emitter.hpp"
@@ -51,7 +53,7 @@ struct OrbitDesc {
   std::optional<double> mass{};
 };
 
-using GeneratorDesc = std::variant<RopeDesc, OrbitDesc>;
+using GeneratorDesc = std::variant<RopeDesc, OrbitDesc, PlummerDesc, DiskGalaxyDesc, GalaxyPairDesc>;
 
 // Springs between explicit particle indices (bodies first, then generators,
 // in file order).
@@ -62,7 +64,7 @@ struct SpringsDesc {
   std::vector<std::array<std::uint32_t, 2>> pairs{};
 };
 
-using ForceDesc = std::variant<UniformFieldDesc, DragDesc, SpringsDesc, CentralAttractorDesc>;
+using ForceDesc = std::variant<UniformFieldDesc, DragDesc, SpringsDesc, CentralAttractorDesc, GravityDesc>;
 
 struct OutputDesc {
   std::int64_t diagnostics_every = 1;  // steps between diagnostics rows (0: none)

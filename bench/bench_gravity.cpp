@@ -1,0 +1,71 @@
+// Gravity: direct summation and Barnes-Hut on Plummer spheres. Counters:
+// interactions_per_second and interactions_per_particle; Barnes-Hut also
+// reports build and walk time per evaluation.
+#include <oneapi/tbb/task_arena.h>
+#include <sys/resource.h>
+
+#include <string>
+
+#include "bench_common.hpp"
+#include "partix/partix.hpp"
+
+namespace {
+
+using namespace partix;
+
+std::unique_ptr<System> plummer_system(long n, const GravityDesc& g) {
+  SceneDesc s;
+  s.forces.push_back(g);
+  s.generators.push_back(PlummerDesc{.count = n});
+  return build_system(s);
+}
+
+void direct(benchmark::State& st) {
+  const long n = st.range(0);
+  oneapi::tbb::task_arena arena(static_cast<int>(st.range(1)));
+  auto sys = plummer_system(n, {.solver = GravitySolver::Direct});
+  std::vector<double> a(sys->store().vec_len());
+  const ForceState fs{sys->store(), sys->store().vec(Attr::Position), sys->store().vec(Attr::Velocity), 0.0};
+  for (auto _ : st) arena.execute([&] { sys->kernels()[0]->accumulate(fs, a.data()); });
+  bench::rate(st, "interactions_per_second", static_cast<double>(n) * static_cast<double>(n));
+  st.counters["interactions_per_particle"] = static_cast<double>(n);
+}
+
+void barnes_hut(benchmark::State& st) {
+  const long n = st.range(0);
+  oneapi::tbb::task_arena arena(static_cast<int>(st.range(2)));
+  const int group = std::getenv("PARTIX_GROUP") ? std::atoi(std::getenv("PARTIX_GROUP")) : 64;
+  const int leaf = std::getenv("PARTIX_LEAF") ? std::atoi(std::getenv("PARTIX_LEAF")) : 16;
+  auto sys = plummer_system(n, {.theta = static_cast<double>(st.range(1)) / 100.0, .leaf_size = leaf, .group_size = group});
+  const auto& k = static_cast<const BarnesHutGravity&>(*sys->kernels()[0]);
+  std::vector<double> a(sys->store().vec_len());
+  const ForceState fs{sys->store(), sys->store().vec(Attr::Position), sys->store().vec(Attr::Velocity), 0.0};
+  double build = 0, walk = 0;
+  for (auto _ : st) {
+    arena.execute([&] { k.accumulate(fs, a.data()); });
+    build += k.stats().build_s, walk += k.stats().walk_s;
+  }
+  const double it = static_cast<double>(st.iterations());
+  bench::rate(st, "interactions_per_second", k.stats().interactions);
+  st.counters["interactions_per_particle"] = k.stats().interactions / static_cast<double>(n);
+  st.counters["build_s"] = build / it;
+  st.counters["walk_s"] = walk / it;
+  st.counters["tree_bytes_per_particle"] = static_cast<double>(k.bytes()) / static_cast<double>(n);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  auto* d = benchmark::RegisterBenchmark("direct", direct);
+  d->ArgNames({"N", "threads"})->UseRealTime()->Unit(benchmark::kMillisecond);
+  for (long n : bench::sizes({1000, 3000, 10000, 30000}))
+    for (long t : bench::thread_counts()) d->Args({n, t});
+  auto* b = benchmark::RegisterBenchmark("barnes_hut", barnes_hut);
+  b->ArgNames({"N", "theta", "threads"})->UseRealTime()->Unit(benchmark::kMillisecond);
+  for (long n : bench::sizes({10000, 100000, 1000000}))
+    for (long th : {50, 70})
+      for (long t : bench::thread_counts()) b->Args({n, th, t});
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+}

@@ -1,0 +1,171 @@
+// Barnes-Hut force evaluation: one tree walk per leaf (a group of nearby
+// targets sharing one interaction list), then vectorised sums of the list
+// for every target of the group.
+#include <oneapi/tbb/enumerable_thread_specific.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+
+#include "partix/core/parallel.hpp"
+#include "gravity_sums.hpp"
+#include "partix/forces/gravity.hpp"
+#include "partix/spatial/octree.hpp"
+
+namespace partix {
+namespace {
+
+// One group walk costs ~1e4-1e5 flops; 4 groups per task keep TBB's cost
+// negligible while leaving thousands of tasks to balance at N = 1e5.
+constexpr std::size_t kGroupGrain = 4;
+
+// Interaction list of one group, structure of arrays so the sums vectorise.
+// Grown geometrically and written through raw pointers: the walk appends
+// thousands of entries per group, and push_back's checks on fourteen
+// vectors cost as much as the sums themselves.
+class List {
+ public:
+  static constexpr int kPoint = 4, kCell = 10;
+  void clear() { np_ = nc_ = 0; }
+  void add_points(const Octree& t, std::uint32_t b, std::uint32_t e) {
+    const std::size_t k = e - b;
+    reserve(points_, cap_p_, np_ + k, kPoint);
+    const double* src[kPoint] = {t.sx(), t.sy(), t.sz(), t.sm()};
+    for (int c = 0; c < kPoint; ++c) std::copy(src[c] + b, src[c] + e, points_[c].data() + np_);
+    np_ += k;
+  }
+  void add_cell(const OctreeNode& nd, bool quadrupole) {
+    reserve(cells_, cap_c_, nc_ + 1, kCell);
+    cells_[0][nc_] = nd.com[0], cells_[1][nc_] = nd.com[1], cells_[2][nc_] = nd.com[2], cells_[3][nc_] = nd.mass;
+    for (int j = 0; j < 6; ++j) cells_[4 + j][nc_] = quadrupole ? nd.quad[j] : 0.0;
+    ++nc_;
+  }
+  std::size_t points() const { return np_; }
+  std::size_t cells() const { return nc_; }
+  const double* p(int c) const { return points_[c].data(); }
+  detail::CellList cell_list() const {
+    return {cells_[0].data(), cells_[1].data(), cells_[2].data(), cells_[3].data(), cells_[4].data(),
+            cells_[5].data(), cells_[6].data(), cells_[7].data(), cells_[8].data(), cells_[9].data(), nc_};
+  }
+
+ private:
+  template <std::size_t K>
+  static void reserve(std::array<std::vector<double>, K>& v, std::size_t& cap, std::size_t need, int) {
+    if (need <= cap) return;
+    cap = std::max<std::size_t>(need, 2 * cap + 256);
+    for (auto& a : v) a.resize(cap);
+  }
+  std::array<std::vector<double>, kPoint> points_;
+  std::array<std::vector<double>, kCell> cells_;
+  std::size_t np_ = 0, nc_ = 0, cap_p_ = 0, cap_c_ = 0;
+};
+
+// Squared distance from a point to a box (0 inside).
+inline double box_dist2(const double* p, const double* lo, const double* hi) {
+  double d2 = 0.0;
+  for (int d = 0; d < 3; ++d) {
+    const double e = std::max({lo[d] - p[d], 0.0, p[d] - hi[d]});
+    d2 += e * e;
+  }
+  return d2;
+}
+
+// Stackless walk with skip indices. A node is accepted when every target
+// of the group (its bounding box) lies beyond l/theta + delta of the
+// node's centre of mass; that radius also exceeds the node's extent around
+// its centre of mass, so no accepted node can contain a target.
+void walk(const Octree& t, const OctreeNode& group, bool quadrupole, List& L) {
+  const auto& nodes = t.nodes();
+  const auto n = static_cast<std::uint32_t>(nodes.size());
+  for (std::uint32_t k = 0; k < n;) {
+    const OctreeNode& nd = nodes[k];
+    if (box_dist2(nd.com, group.lo, group.hi) > nd.open2) {
+      L.add_cell(nd, quadrupole);
+      k = nd.next;
+    } else if (nd.leaf) {
+      L.add_points(t, nd.begin, nd.end);
+      k = nd.next;
+    } else {
+      ++k;
+    }
+  }
+}
+
+// Groups: the largest nodes holding at most `size` particles (or leaves).
+// Bigger groups share one walk among more targets at the price of longer
+// lists; see bench_gravity for the trade-off.
+std::vector<std::uint32_t> find_groups(const Octree& t, std::uint32_t size) {
+  std::vector<std::uint32_t> groups;
+  const auto& nodes = t.nodes();
+  for (std::uint32_t k = 0; k < nodes.size();) {
+    if (nodes[k].leaf || nodes[k].end - nodes[k].begin <= size) {
+      groups.push_back(k);
+      k = nodes[k].next;
+    } else {
+      ++k;
+    }
+  }
+  return groups;
+}
+
+}  // namespace
+
+BarnesHutGravity::BarnesHutGravity(const GravityDesc& d) : d_(d), tree_(std::make_unique<Octree>()) {}
+BarnesHutGravity::~BarnesHutGravity() = default;
+
+void BarnesHutGravity::evaluate(const ForceState& s, double* a, double* phi) const {
+  using clock = std::chrono::steady_clock;
+  const std::size_t n = s.n(), stride = s.stride();
+  const auto t0 = clock::now();
+  const double* m = s.store.has(Attr::Mass) ? s.store.scalar(Attr::Mass) : nullptr;
+  tree_->build(s.x, s.x + stride, s.x + 2 * stride, m, s.store.uniform_mass(), n,
+               {.leaf_size = d_.leaf_size, .theta = d_.theta});
+  const auto t1 = clock::now();
+  const Octree& t = *tree_;
+  const std::vector<std::uint32_t> leaves = find_groups(t, static_cast<std::uint32_t>(d_.group_size));
+  const double eps2 = d_.softening * d_.softening, G = d_.G;
+  oneapi::tbb::enumerable_thread_specific<List> lists;
+  std::vector<double> work(leaves.size());
+  parallel_for(leaves.size(), kGroupGrain, [&](std::size_t b, std::size_t e) {
+    List& L = lists.local();
+    for (std::size_t g = b; g < e; ++g) {
+      const OctreeNode& group = t.nodes()[leaves[g]];
+      L.clear();
+      walk(t, group, d_.quadrupole, L);
+      const detail::CellList cells = L.cell_list();
+      work[g] = static_cast<double>(group.end - group.begin) * static_cast<double>(L.points() + L.cells());
+      for (std::uint32_t k = group.begin; k < group.end; ++k) {
+        const double xi = t.sx()[k], yi = t.sy()[k], zi = t.sz()[k];
+        const detail::GravitySum pp =
+            detail::sum_points(L.p(0), L.p(1), L.p(2), L.p(3), L.points(), xi, yi, zi, eps2);
+        const detail::GravitySum pc = detail::sum_cells(cells, xi, yi, zi, eps2);
+        const std::uint32_t i = t.order()[k];
+        if (a)
+          for (int c = 0; c < 3; ++c) a[c * stride + i] += G * (pp.a[c] + pc.a[c]);
+        // The self pair (r = eps) is removed as in direct summation.
+        if (phi) phi[i] = -G * (pp.phi + pc.phi - (eps2 > 0.0 ? t.sm()[k] / std::sqrt(eps2) : 0.0));
+      }
+    }
+  });
+  const auto t2 = clock::now();
+  stats_.interactions = 0.0;
+  for (double w : work) stats_.interactions += w;
+  stats_.nodes = t.nodes().size();
+  stats_.build_s = std::chrono::duration<double>(t1 - t0).count();
+  stats_.walk_s = std::chrono::duration<double>(t2 - t1).count();
+}
+
+void BarnesHutGravity::accumulate(const ForceState& s, double* a) const { evaluate(s, a, nullptr); }
+
+void BarnesHutGravity::potentials(const ForceState& s, double* phi) const { evaluate(s, nullptr, phi); }
+
+double BarnesHutGravity::potential(const ForceState& s) const {
+  std::vector<double> phi(s.n());
+  potentials(s, phi.data());
+  return 0.5 * deterministic_sum(s.n(), [&](std::size_t i) { return s.mass(i) * phi[i]; });
+}
+
+std::size_t BarnesHutGravity::bytes() const { return tree_->bytes(); }
+
+}  // namespace partix

@@ -1,0 +1,241 @@
+#include "partix/spatial/octree.hpp"
+
+#include <oneapi/tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "partix/core/parallel.hpp"
+
+namespace partix {
+namespace {
+
+constexpr int kBits = 21;  // per dimension: 63-bit keys
+constexpr std::uint64_t kCells = 1ull << kBits;
+
+// Spreads the low 21 bits of v so that bit k moves to bit 3k.
+std::uint64_t spread(std::uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffull;
+  v = (v | v << 16) & 0x1f0000ff0000ffull;
+  v = (v | v << 8) & 0x100f00f00f00f00full;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ull;
+  v = (v | v << 2) & 0x1249249249249249ull;
+  return v;
+}
+
+struct Box {
+  double lo[3], hi[3];
+};
+
+// min/max are exact and order-free, so any reduction order gives the same box.
+Box bounding_box(const double* x, const double* y, const double* z, std::size_t n) {
+  const std::size_t blocks = (n + kReduceBlock - 1) / kReduceBlock;
+  std::vector<Box> part(blocks);
+  const double* c[3] = {x, y, z};
+  parallel_for(blocks, 1, [&](std::size_t b0, std::size_t b1) {
+    for (std::size_t b = b0; b < b1; ++b) {
+      Box bx;
+      for (int d = 0; d < 3; ++d) bx.lo[d] = std::numeric_limits<double>::infinity(), bx.hi[d] = -bx.lo[d];
+      for (std::size_t i = b * kReduceBlock; i < std::min(n, (b + 1) * kReduceBlock); ++i)
+        for (int d = 0; d < 3; ++d) bx.lo[d] = std::min(bx.lo[d], c[d][i]), bx.hi[d] = std::max(bx.hi[d], c[d][i]);
+      part[b] = bx;
+    }
+  });
+  Box out = part[0];
+  for (const Box& b : part)
+    for (int d = 0; d < 3; ++d) out.lo[d] = std::min(out.lo[d], b.lo[d]), out.hi[d] = std::max(out.hi[d], b.hi[d]);
+  return out;
+}
+
+struct KeyIndex {
+  std::uint64_t key;
+  std::uint32_t index;
+  bool operator<(const KeyIndex& o) const { return key != o.key ? key < o.key : index < o.index; }
+};
+
+}  // namespace
+
+void Octree::compute_keys(const double* x, const double* y, const double* z, std::size_t n) {
+  const Box box = bounding_box(x, y, z, n);
+  double side = 0.0;
+  for (int d = 0; d < 3; ++d) side = std::max(side, box.hi[d] - box.lo[d]);
+  // A cube (not the box) keeps cells cubic; the factor keeps the far face
+  // inside the last cell.
+  const double scale = side > 0.0 ? (static_cast<double>(kCells) * (1.0 - 1e-12)) / side : 0.0;
+  std::vector<KeyIndex> ki(n);
+  const double* c[3] = {x, y, z};
+  parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      std::uint64_t key = 0;
+      for (int d = 0; d < 3; ++d) {
+        const auto cell = static_cast<std::uint64_t>(std::min((c[d][i] - box.lo[d]) * scale, double(kCells - 1)));
+        key |= spread(cell) << (2 - d);
+      }
+      ki[i] = {key, static_cast<std::uint32_t>(i)};
+    }
+  });
+  oneapi::tbb::parallel_sort(ki.begin(), ki.end());
+  keys_.resize(n);
+  order_.resize(n);
+  parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) keys_[i] = ki[i].key, order_[i] = ki[i].index;
+  });
+}
+
+void Octree::build(const double* x, const double* y, const double* z, const double* m, double uniform_mass,
+                   std::size_t n, const Params& p) {
+  nodes_.clear();
+  leaves_.clear();
+  if (n == 0) {
+    keys_.clear(), order_.clear(), sx_.clear(), sy_.clear(), sz_.clear(), sm_.clear();
+    return;
+  }
+  compute_keys(x, y, z, n);
+  sx_.resize(n), sy_.resize(n), sz_.resize(n), sm_.resize(n);
+  parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k) {
+      const std::uint32_t i = order_[k];
+      sx_[k] = x[i], sy_[k] = y[i], sz_[k] = z[i];
+      sm_[k] = m ? m[i] : uniform_mass;
+    }
+  });
+  build_topology(p);
+  compute_moments(p);
+}
+
+void Octree::build_topology(const Params& p) {
+  // Depth-first: a node, then its children's subtrees in octant order. A
+  // cell whose particles all fall in one octant is not given a node of its
+  // own (no single-child chains). At the deepest level the keys cannot
+  // split further, so the node becomes a leaf whatever its size.
+  const auto leaf_size = static_cast<std::uint32_t>(std::max(1, p.leaf_size));
+  struct Frame {
+    std::uint32_t begin, end;
+    int level;
+  };
+  auto recurse = [&](auto&& self, Frame f) -> void {
+    // Skip levels where every particle shares the octant.
+    while (f.level < kBits && f.end - f.begin > leaf_size) {
+      const int shift = 3 * (kBits - 1 - f.level);
+      if ((keys_[f.begin] >> shift & 7) != (keys_[f.end - 1] >> shift & 7)) break;
+      ++f.level;
+    }
+    const auto self_index = static_cast<std::uint32_t>(nodes_.size());
+    nodes_.emplace_back();
+    nodes_[self_index].begin = f.begin;
+    nodes_[self_index].end = f.end;
+    if (f.end - f.begin <= leaf_size || f.level >= kBits) {
+      nodes_[self_index].leaf = true;
+      nodes_[self_index].next = self_index + 1;
+      leaves_.push_back(self_index);
+      return;
+    }
+    const int shift = 3 * (kBits - 1 - f.level);
+    std::uint32_t b = f.begin;
+    for (std::uint64_t oct = 0; oct < 8 && b < f.end; ++oct) {
+      const auto it = std::partition_point(keys_.begin() + b, keys_.begin() + f.end,
+                                           [&](std::uint64_t k) { return (k >> shift & 7) <= oct; });
+      const auto e = static_cast<std::uint32_t>(it - keys_.begin());
+      if (e > b) self(self, Frame{b, e, f.level + 1});
+      b = e;
+    }
+    nodes_[self_index].next = static_cast<std::uint32_t>(nodes_.size());
+  };
+  recurse(recurse, Frame{0, static_cast<std::uint32_t>(keys_.size()), 0});
+}
+
+namespace {
+
+void finish_node(OctreeNode& nd, double theta) {
+  if (nd.mass <= 0.0)
+    for (int d = 0; d < 3; ++d) nd.com[d] = 0.5 * (nd.lo[d] + nd.hi[d]);
+  double l = 0.0, delta2 = 0.0;
+  for (int d = 0; d < 3; ++d) {
+    l = std::max(l, nd.hi[d] - nd.lo[d]);
+    const double off = nd.com[d] - 0.5 * (nd.lo[d] + nd.hi[d]);
+    delta2 += off * off;
+  }
+  const double r = theta > 0.0 ? l / theta + std::sqrt(delta2) : std::numeric_limits<double>::infinity();
+  nd.open2 = r * r;
+}
+
+// Adds mass m at offset d from the node's centre of mass to its quadrupole.
+void add_quad(double* q, double m, const double* d) {
+  const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  q[0] += m * (3 * d[0] * d[0] - r2);
+  q[1] += m * 3 * d[0] * d[1];
+  q[2] += m * 3 * d[0] * d[2];
+  q[3] += m * (3 * d[1] * d[1] - r2);
+  q[4] += m * 3 * d[1] * d[2];
+  q[5] += m * (3 * d[2] * d[2] - r2);
+}
+
+}  // namespace
+
+void Octree::compute_moments(const Params& p) {
+  // Leaves from particles (in parallel), then internal nodes from their
+  // children, deepest first: in depth-first order every child has a larger
+  // index than its parent, so a reverse sweep sees children done.
+  parallel_for(leaves_.size(), 16, [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k) {
+      OctreeNode& nd = nodes_[leaves_[k]];
+      for (int d = 0; d < 3; ++d) nd.lo[d] = std::numeric_limits<double>::infinity(), nd.hi[d] = -nd.lo[d];
+      double m = 0, c[3] = {0, 0, 0};
+      const double* s[3] = {sx_.data(), sy_.data(), sz_.data()};
+      for (std::uint32_t i = nd.begin; i < nd.end; ++i) {
+        m += sm_[i];
+        for (int d = 0; d < 3; ++d) {
+          c[d] += sm_[i] * s[d][i];
+          nd.lo[d] = std::min(nd.lo[d], s[d][i]);
+          nd.hi[d] = std::max(nd.hi[d], s[d][i]);
+        }
+      }
+      nd.mass = m;
+      for (int d = 0; d < 3; ++d) nd.com[d] = m > 0 ? c[d] / m : 0.0;
+      if (m > 0)
+        for (std::uint32_t i = nd.begin; i < nd.end; ++i) {
+          const double off[3] = {s[0][i] - nd.com[0], s[1][i] - nd.com[1], s[2][i] - nd.com[2]};
+          add_quad(nd.quad, sm_[i], off);
+        }
+      finish_node(nd, p.theta);
+    }
+  });
+  for (std::size_t k = nodes_.size(); k-- > 0;) {
+    OctreeNode& nd = nodes_[k];
+    if (nd.leaf) continue;
+    for (int d = 0; d < 3; ++d) nd.lo[d] = std::numeric_limits<double>::infinity(), nd.hi[d] = -nd.lo[d];
+    double m = 0, c[3] = {0, 0, 0};
+    for (std::uint32_t ch = static_cast<std::uint32_t>(k) + 1; ch < nd.next; ch = nodes_[ch].next) {
+      const OctreeNode& cn = nodes_[ch];
+      m += cn.mass;
+      for (int d = 0; d < 3; ++d) {
+        c[d] += cn.mass * cn.com[d];
+        nd.lo[d] = std::min(nd.lo[d], cn.lo[d]);
+        nd.hi[d] = std::max(nd.hi[d], cn.hi[d]);
+      }
+    }
+    nd.mass = m;
+    for (int d = 0; d < 3; ++d) nd.com[d] = m > 0 ? c[d] / m : 0.0;
+    if (m > 0)
+      for (std::uint32_t ch = static_cast<std::uint32_t>(k) + 1; ch < nd.next; ch = nodes_[ch].next) {
+        const OctreeNode& cn = nodes_[ch];
+        // Parallel-axis theorem: the child's own quadrupole plus its mass
+        // displaced to its centre.
+        for (int j = 0; j < 6; ++j) nd.quad[j] += cn.quad[j];
+        const double off[3] = {cn.com[0] - nd.com[0], cn.com[1] - nd.com[1], cn.com[2] - nd.com[2]};
+        add_quad(nd.quad, cn.mass, off);
+      }
+    finish_node(nd, p.theta);
+  }
+}
+
+std::size_t Octree::bytes() const {
+  return keys_.capacity() * sizeof(std::uint64_t) + order_.capacity() * sizeof(std::uint32_t) +
+         (sx_.capacity() + sy_.capacity() + sz_.capacity() + sm_.capacity()) * sizeof(double) +
+         nodes_.capacity() * sizeof(OctreeNode) + leaves_.capacity() * sizeof(std::uint32_t);
+}
+
+}  // namespace partix
