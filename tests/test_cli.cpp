@@ -133,7 +133,7 @@ TEST(Cli, ValidateAndInfo) {
   EXPECT_HAS(v.output, "valid");
   const Result i = run("info " + scene("rope"));
   EXPECT_EQ(i.code, 0);
-  EXPECT_HAS(i.output, "springs");
+  EXPECT_HAS(i.output, "  springs");
   EXPECT_HAS(i.output, "pinned");
   EXPECT_HAS(i.output, "mass          uniform");
   EXPECT_HAS(i.output, "bytes       81 per particle");

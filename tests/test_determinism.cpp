@@ -17,6 +17,18 @@ std::vector<std::string> scene_files() {
   return out;
 }
 
+// Large generated systems are shrunk so that the test stays short; the
+// code paths (tree, groups, parallel splits) are the same.
+void shrink(SceneDesc& s) {
+  auto cap = [](std::int64_t& n, std::int64_t most) { n = std::min(n, most); };
+  for (GeneratorDesc& g : s.generators) {
+    if (auto* p = std::get_if<PlummerDesc>(&g)) cap(p->count, 6000);
+    if (auto* d = std::get_if<DiskGalaxyDesc>(&g)) cap(d->disk_count, 3000), cap(d->bulge.count, 500), cap(d->halo.count, 1500);
+    if (auto* pr = std::get_if<GalaxyPairDesc>(&g))
+      cap(pr->galaxy.disk_count, 2000), cap(pr->galaxy.bulge.count, 300), cap(pr->galaxy.halo.count, 700);
+  }
+}
+
 std::uint64_t run_hash(SceneDesc s, int threads, int steps) {
   s.system.threads = threads;
   auto sys = build_system(s);
@@ -30,8 +42,9 @@ TEST(Determinism, EverySceneSameBitsAcrossThreadCounts) {
   const auto files = scene_files();
   ASSERT_GE(files.size(), 4u);
   for (const std::string& f : files) {
-    const SceneDesc s = load_scene(f);
-    const int steps = static_cast<int>(std::min<std::int64_t>(s.steps, 400));
+    SceneDesc s = load_scene(f);
+    shrink(s);
+    const int steps = static_cast<int>(std::min<std::int64_t>(s.steps, s.generators.empty() ? 400 : 20));
     const std::uint64_t h1 = run_hash(s, 1, steps);
     EXPECT_EQ(run_hash(s, 2, steps), h1) << f;
     EXPECT_EQ(run_hash(s, 5, steps), h1) << f;

@@ -15,11 +15,15 @@ int info(const std::string& path, const std::vector<std::string>& sets) {
     std::printf("integrator  %s: %s\n", std::string(sys->integrator().name()).c_str(),
                 std::string(sys->integrator().doc()).c_str());
     std::printf("step        dt = %g, %lld steps\n", scene.system.dt, static_cast<long long>(scene.steps));
-    std::printf("kernels    ");
-    for (const auto& k : sys->kernels()) std::printf(" %s", std::string(k->name()).c_str());
-    std::printf("%s\n", sys->kernels().empty() ? " none" : "");
+    std::printf("kernels     %s\n", sys->kernels().empty() ? "none" : "");
+    for (const auto& k : sys->kernels()) std::printf("  %s\n", k->describe().c_str());
     std::printf("colliders   %zu\n", sys->colliders().size());
-    std::printf("spatial     none (no kernel of this scene needs a grid, k-d tree or octree)\n");
+    bool octree = false;
+    for (const auto& k : sys->kernels()) octree |= k->needs().spatial == Spatial::Octree;
+    if (octree)
+      std::printf("spatial     octree, owned by the gravity kernel and built at every force evaluation\n");
+    else
+      std::printf("spatial     none (no kernel of this scene needs a grid, k-d tree or octree)\n");
     std::printf("attributes\n");
     for (int k = 0; k < kAttrCount; ++k) {
       const Attr a = static_cast<Attr>(k);

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <cstdio>
 
 #include "partix/core/parallel.hpp"
 #include "gravity_sums.hpp"
@@ -50,6 +51,25 @@ double DirectGravity::potential(const ForceState& s) const {
   std::vector<double> phi(s.n());
   potentials(s, phi.data());
   return 0.5 * deterministic_sum(s.n(), [&](std::size_t i) { return s.mass(i) * phi[i]; });
+}
+
+std::string gravity_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+std::string gravity_precision() {
+#if defined(__AVX512F__)
+  return "double precision (AVX-512: rsqrt14 + two Newton steps)";
+#else
+  return "double precision (scalar sqrt)";
+#endif
+}
+
+std::string DirectGravity::describe() const {
+  return "gravity_direct: softened direct summation, G = " + gravity_number(d_.G) +
+         ", eps = " + gravity_number(d_.softening) + ", " + gravity_precision();
 }
 
 std::unique_ptr<ForceKernel> make_gravity(const GravityDesc& d) {

@@ -140,7 +140,7 @@ void BarnesHutGravity::evaluate(const ForceState& s, double* a, double* phi) con
         const detail::GravitySum pp =
             detail::sum_points(L.p(0), L.p(1), L.p(2), L.p(3), L.points(), xi, yi, zi, eps2);
         const detail::GravitySum pc = detail::sum_cells(cells, xi, yi, zi, eps2);
-        const std::uint32_t i = t.order()[k];
+        const std::uint32_t i = t.index(k);
         if (a)
           for (int c = 0; c < 3; ++c) a[c * stride + i] += G * (pp.a[c] + pc.a[c]);
         // The self pair (r = eps) is removed as in direct summation.
@@ -156,16 +156,43 @@ void BarnesHutGravity::evaluate(const ForceState& s, double* a, double* phi) con
   stats_.walk_s = std::chrono::duration<double>(t2 - t1).count();
 }
 
-void BarnesHutGravity::accumulate(const ForceState& s, double* a) const { evaluate(s, a, nullptr); }
-
-void BarnesHutGravity::potentials(const ForceState& s, double* phi) const { evaluate(s, nullptr, phi); }
-
-double BarnesHutGravity::potential(const ForceState& s) const {
-  std::vector<double> phi(s.n());
-  potentials(s, phi.data());
-  return 0.5 * deterministic_sum(s.n(), [&](std::size_t i) { return s.mass(i) * phi[i]; });
+// The potential comes almost free with the forces (the sums share every
+// term), so each evaluation keeps it: diagnostics at the state of the last
+// force evaluation (every leapfrog step) then cost no second walk.
+void BarnesHutGravity::accumulate(const ForceState& s, double* a) const {
+  phi_.resize(s.n());
+  evaluate(s, a, phi_.data());
 }
 
-std::size_t BarnesHutGravity::bytes() const { return tree_->bytes(); }
+// phi_ always belongs to the tree's current state: every evaluation, with
+// or without forces, rebuilds the tree and refills it.
+void BarnesHutGravity::ensure_potential(const ForceState& s) const {
+  const std::size_t st = s.stride();
+  if (phi_.size() == s.n() && tree_->built_from(s.x, s.x + st, s.x + 2 * st, s.n())) return;
+  phi_.resize(s.n());
+  evaluate(s, nullptr, phi_.data());
+}
+
+void BarnesHutGravity::potentials(const ForceState& s, double* phi) const {
+  ensure_potential(s);
+  std::copy(phi_.begin(), phi_.end(), phi);
+}
+
+double BarnesHutGravity::potential(const ForceState& s) const {
+  ensure_potential(s);
+  return 0.5 * deterministic_sum(s.n(), [&](std::size_t i) { return s.mass(i) * phi_[i]; });
+}
+
+std::string gravity_precision();
+std::string gravity_number(double v);
+
+std::string BarnesHutGravity::describe() const {
+  return "gravity_barnes_hut: octree (Morton keys), theta = " + gravity_number(d_.theta) +
+         (d_.quadrupole ? ", quadrupole" : ", monopole") + ", leaf " + std::to_string(d_.leaf_size) + ", group " +
+         std::to_string(d_.group_size) + ", eps = " + gravity_number(d_.softening) + ", " + gravity_precision() +
+         "; tree and sorted copies ~" + std::to_string(16 + 32 + 8 + 20) + " B/particle, rebuilt every force evaluation";
+}
+
+std::size_t BarnesHutGravity::bytes() const { return tree_->bytes() + phi_.capacity() * sizeof(double); }
 
 }  // namespace partix

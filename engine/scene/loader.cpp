@@ -176,6 +176,7 @@ ForceDesc read_force(TableReader r) {
     // must exceed the cell's reach sqrt(3)/2 l + delta).
     d.theta = r.number("theta", d.theta, Range{0.0, 1.15, false, false});
     d.leaf_size = static_cast<int>(r.integer("leaf_size", d.leaf_size, 1, 1024));
+    d.group_size = static_cast<int>(r.integer("group_size", d.group_size, 1, 4096));
     d.quadrupole = r.boolean("quadrupole", d.quadrupole);
     out = d;
   } else if (type == "uniform") {

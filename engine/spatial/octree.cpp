@@ -50,12 +50,6 @@ Box bounding_box(const double* x, const double* y, const double* z, std::size_t 
   return out;
 }
 
-struct KeyIndex {
-  std::uint64_t key;
-  std::uint32_t index;
-  bool operator<(const KeyIndex& o) const { return key != o.key ? key < o.key : index < o.index; }
-};
-
 }  // namespace
 
 void Octree::compute_keys(const double* x, const double* y, const double* z, std::size_t n) {
@@ -65,7 +59,7 @@ void Octree::compute_keys(const double* x, const double* y, const double* z, std
   // A cube (not the box) keeps cells cubic; the factor keeps the far face
   // inside the last cell.
   const double scale = side > 0.0 ? (static_cast<double>(kCells) * (1.0 - 1e-12)) / side : 0.0;
-  std::vector<KeyIndex> ki(n);
+  keys_.resize(n);
   const double* c[3] = {x, y, z};
   parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
@@ -74,15 +68,10 @@ void Octree::compute_keys(const double* x, const double* y, const double* z, std
         const auto cell = static_cast<std::uint64_t>(std::min((c[d][i] - box.lo[d]) * scale, double(kCells - 1)));
         key |= spread(cell) << (2 - d);
       }
-      ki[i] = {key, static_cast<std::uint32_t>(i)};
+      keys_[i] = {key, static_cast<std::uint32_t>(i)};
     }
   });
-  oneapi::tbb::parallel_sort(ki.begin(), ki.end());
-  keys_.resize(n);
-  order_.resize(n);
-  parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
-    for (std::size_t i = b; i < e; ++i) keys_[i] = ki[i].key, order_[i] = ki[i].index;
-  });
+  oneapi::tbb::parallel_sort(keys_.begin(), keys_.end());
 }
 
 void Octree::build(const double* x, const double* y, const double* z, const double* m, double uniform_mass,
@@ -90,20 +79,30 @@ void Octree::build(const double* x, const double* y, const double* z, const doub
   nodes_.clear();
   leaves_.clear();
   if (n == 0) {
-    keys_.clear(), order_.clear(), sx_.clear(), sy_.clear(), sz_.clear(), sm_.clear();
+    keys_.clear(), sx_.clear(), sy_.clear(), sz_.clear(), sm_.clear();
     return;
   }
   compute_keys(x, y, z, n);
   sx_.resize(n), sy_.resize(n), sz_.resize(n), sm_.resize(n);
   parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t k = b; k < e; ++k) {
-      const std::uint32_t i = order_[k];
+      const std::uint32_t i = keys_[k].index;
       sx_[k] = x[i], sy_[k] = y[i], sz_[k] = z[i];
       sm_[k] = m ? m[i] : uniform_mass;
     }
   });
   build_topology(p);
   compute_moments(p);
+}
+
+bool Octree::built_from(const double* x, const double* y, const double* z, std::size_t n) const {
+  if (n != keys_.size()) return false;
+  // Exact comparison: the tree is reusable only for the very same state.
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t i = keys_[k].index;
+    if (x[i] != sx_[k] || y[i] != sy_[k] || z[i] != sz_[k]) return false;
+  }
+  return true;
 }
 
 void Octree::build_topology(const Params& p) {
@@ -120,7 +119,7 @@ void Octree::build_topology(const Params& p) {
     // Skip levels where every particle shares the octant.
     while (f.level < kBits && f.end - f.begin > leaf_size) {
       const int shift = 3 * (kBits - 1 - f.level);
-      if ((keys_[f.begin] >> shift & 7) != (keys_[f.end - 1] >> shift & 7)) break;
+      if ((keys_[f.begin].key >> shift & 7) != (keys_[f.end - 1].key >> shift & 7)) break;
       ++f.level;
     }
     const auto self_index = static_cast<std::uint32_t>(nodes_.size());
@@ -137,7 +136,7 @@ void Octree::build_topology(const Params& p) {
     std::uint32_t b = f.begin;
     for (std::uint64_t oct = 0; oct < 8 && b < f.end; ++oct) {
       const auto it = std::partition_point(keys_.begin() + b, keys_.begin() + f.end,
-                                           [&](std::uint64_t k) { return (k >> shift & 7) <= oct; });
+                                           [&](const KeyIndex& k) { return (k.key >> shift & 7) <= oct; });
       const auto e = static_cast<std::uint32_t>(it - keys_.begin());
       if (e > b) self(self, Frame{b, e, f.level + 1});
       b = e;
@@ -233,7 +232,7 @@ void Octree::compute_moments(const Params& p) {
 }
 
 std::size_t Octree::bytes() const {
-  return keys_.capacity() * sizeof(std::uint64_t) + order_.capacity() * sizeof(std::uint32_t) +
+  return keys_.capacity() * sizeof(KeyIndex) +
          (sx_.capacity() + sy_.capacity() + sz_.capacity() + sm_.capacity()) * sizeof(double) +
          nodes_.capacity() * sizeof(OctreeNode) + leaves_.capacity() * sizeof(std::uint32_t);
 }

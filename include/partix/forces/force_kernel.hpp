@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <string>
 #include <string_view>
 
 #include "partix/core/attributes.hpp"
@@ -42,6 +43,8 @@ class ForceKernel {
   virtual ~ForceKernel() = default;
   virtual std::string_view name() const = 0;
   virtual KernelNeeds needs() const { return {}; }
+  // One line for `partix info`: method, parameters, precision.
+  virtual std::string describe() const { return std::string(name()); }
   // Adds this kernel's acceleration to a (3*stride block).
   virtual void accumulate(const ForceState& s, double* a) const = 0;
   virtual bool has_potential() const { return false; }

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <memory>
 #include <string_view>
+#include <vector>
 
 #include "partix/forces/force_kernel.hpp"
 
@@ -33,6 +34,7 @@ class DirectGravity final : public ForceKernel {
  public:
   explicit DirectGravity(const GravityDesc& d) : d_(d) {}
   std::string_view name() const override { return "gravity_direct"; }
+  std::string describe() const override;
   void accumulate(const ForceState& s, double* a) const override;
   bool has_potential() const override { return true; }
   double potential(const ForceState& s) const override;
@@ -51,6 +53,7 @@ class BarnesHutGravity final : public ForceKernel {
   explicit BarnesHutGravity(const GravityDesc& d);
   ~BarnesHutGravity() override;
   std::string_view name() const override { return "gravity_barnes_hut"; }
+  std::string describe() const override;
   KernelNeeds needs() const override { return {.attributes = {}, .spatial = Spatial::Octree}; }
   void accumulate(const ForceState& s, double* a) const override;
   bool has_potential() const override { return true; }
@@ -63,8 +66,10 @@ class BarnesHutGravity final : public ForceKernel {
 
  private:
   void evaluate(const ForceState& s, double* a, double* phi) const;
+  void ensure_potential(const ForceState& s) const;
   GravityDesc d_;
   std::unique_ptr<Octree> tree_;
+  mutable std::vector<double> phi_;  // potential per unit mass of the last evaluation
   mutable GravityStats stats_;
 };
 

@@ -36,15 +36,18 @@ class Octree {
   void build(const double* x, const double* y, const double* z, const double* m, double uniform_mass,
              std::size_t n, const Params& p);
 
+  // True when the tree was built from exactly these positions.
+  bool built_from(const double* x, const double* y, const double* z, std::size_t n) const;
+
   const std::vector<OctreeNode>& nodes() const { return nodes_; }
   const std::vector<std::uint32_t>& leaves() const { return leaves_; }
-  // Particle k in key order is original particle order()[k].
-  const std::vector<std::uint32_t>& order() const { return order_; }
+  // Particle k in key order is original particle index(k).
+  std::uint32_t index(std::size_t k) const { return keys_[k].index; }
   const double* sx() const { return sx_.data(); }
   const double* sy() const { return sy_.data(); }
   const double* sz() const { return sz_.data(); }
   const double* sm() const { return sm_.data(); }
-  std::size_t size() const { return order_.size(); }
+  std::size_t size() const { return keys_.size(); }
   std::size_t bytes() const;
 
  private:
@@ -52,8 +55,14 @@ class Octree {
   void build_topology(const Params& p);
   void compute_moments(const Params& p);
 
-  std::vector<std::uint64_t> keys_;   // sorted
-  std::vector<std::uint32_t> order_;
+  struct KeyIndex {
+    std::uint64_t key;
+    std::uint32_t index;
+    bool operator<(const KeyIndex& o) const { return key != o.key ? key < o.key : index < o.index; }
+  };
+  // Sorted (key, index) pairs: a total order, so the same tree for any
+  // thread count. Kept between builds: one allocation, reused.
+  std::vector<KeyIndex> keys_;
   std::vector<double> sx_, sy_, sz_, sm_;
   std::vector<OctreeNode> nodes_;
   std::vector<std::uint32_t> leaves_;
