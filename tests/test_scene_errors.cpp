@@ -66,6 +66,24 @@ TEST(SceneErrors, SpringPairsMustNameParticles) {
   EXPECT_HAS(error_of("[[forces]]\ntype = \"springs\"\nstiffness = 1\npairs = [[0, -1]]\n"), "indices >= 0");
 }
 
+TEST(SceneErrors, GravityAndGalaxyKeys) {
+  EXPECT_HAS(error_of("[[forces]]\ntype = \"gravity\"\ntheta = 1.5\n"),
+             "bad.toml:3:9: key 'forces[0].theta': expected a number in [0, 1.15], got 1.5");
+  EXPECT_HAS(error_of("[[forces]]\ntype = \"gravity\"\nsolver = \"fmm\"\n"), "expected one of \"barnes-hut\", \"direct\"");
+  EXPECT_HAS(error_of("[[forces]]\ntype = \"gravity\"\nsoftening = -0.1\n"), "'forces[0].softening': expected a number >= 0");
+  EXPECT_HAS(error_of("[[forces]]\ntype = \"gravity\"\nleaf_size = 0\n"), "'forces[0].leaf_size': expected an integer in [1, 1024]");
+  EXPECT_HAS(error_of("[[forces]]\ntype = \"gravity\"\nG = 0\n"), "'forces[0].G': expected a number > 0");
+  EXPECT_HAS(error_of("[[generators]]\ntype = \"plummer\"\ncount = 0\n"), "'generators[0].count': expected an integer in [1,");
+  EXPECT_HAS(error_of("[[generators]]\ntype = \"plummer\"\nradius = 1\n"), "'generators[0].radius': unknown key");
+  EXPECT_HAS(error_of("[[generators]]\ntype = \"disk_galaxy\"\nbulge_count = 10\n"),
+             "'generators[0].bulge_mass': a component needs both a count > 0 and a mass > 0");
+  EXPECT_HAS(error_of("[[generators]]\ntype = \"disk_galaxy\"\nhalo_profile = \"nfw\"\n"), "expected one of \"hernquist\", \"plummer\"");
+  EXPECT_HAS(error_of("[[generators]]\ntype = \"disk_galaxy\"\ndispersion = 1\n"), "in [0, 1)");
+  EXPECT_HAS(error_of("[[generators]]\ntype = \"galaxy_pair\"\npericenter = 5\nseparation = 2\n"),
+             "'generators[0].separation': expected a number >= 5");
+  EXPECT_HAS(error_of("[[generators]]\ntype = \"galaxy_pair\"\nspin2 = [0, 0, 0]\n"), "'generators[0].spin2': expected a non-zero axis");
+}
+
 TEST(SceneErrors, TomlSyntaxError) {
   const std::string m = error_of("[simulation\ndt = 1\n");
   EXPECT_HAS(m, "bad.toml:1:");

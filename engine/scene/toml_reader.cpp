@@ -8,11 +8,11 @@
 namespace partix::detail {
 namespace {
 
+// Shortest text that reads back as the same double (1.15, not 1.1499...).
 std::string fmt_number(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 std::string describe_value(const toml::node& n) {
