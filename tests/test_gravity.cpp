@@ -88,6 +88,23 @@ TEST(Gravity, BarnesHutMatchesDirectOnPlummerAndErrorsFallWithTheta) {
   }
 }
 
+// Mixed precision must meet the same bars as double.
+TEST(Gravity, MixedPrecisionMeetsTheAccuracyBars) {
+  auto sys = plummer(kReduced ? 2000 : 10000, {.solver = GravitySolver::Direct});
+  const Field ref = evaluate(*sys, *sys->kernels()[0]);
+  const BarnesHutGravity mixed({.theta = 0.5, .precision = GravityPrecision::Mixed});
+  const auto e = relative_errors(*sys, evaluate(*sys, mixed), ref);
+  std::printf("mixed theta 0.5: median %.3g p99 %.3g\n", quantile(e, 0.5), quantile(e, 0.99));
+  EXPECT_LE(quantile(e, 0.5), 5e-4);
+  EXPECT_LE(quantile(e, 0.99), 3e-3);
+  // theta = 0 opens every cell: what is left is the single-precision
+  // round-off of the pair sums, ~1e-6.
+  const auto exact = relative_errors(*sys, evaluate(*sys, BarnesHutGravity({.theta = 0.0, .precision = GravityPrecision::Mixed})), ref);
+  EXPECT_LT(quantile(exact, 0.99), 1e-5);
+  const auto exact_d = relative_errors(*sys, evaluate(*sys, BarnesHutGravity({.theta = 0.0})), ref);
+  EXPECT_LT(quantile(exact_d, 0.99), 1e-13);
+}
+
 TEST(Gravity, TreePotentialMatchesDirect) {
   auto sys = plummer(kReduced ? 1000 : 5000, {.solver = GravitySolver::Direct});
   const ForceState fs{sys->store(), sys->store().vec(Attr::Position), sys->store().vec(Attr::Velocity), 0.0};

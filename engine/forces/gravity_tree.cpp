@@ -24,40 +24,53 @@ constexpr std::size_t kGroupGrain = 4;
 // Grown geometrically and written through raw pointers: the walk appends
 // thousands of entries per group, and push_back's checks on fourteen
 // vectors cost as much as the sums themselves.
+// Coordinates are stored relative to the group's centre (the origin):
+// exact in double, and what keeps single precision accurate in the mixed
+// mode (offsets, not coordinates near 1e3 or 1e12, are rounded).
+template <class T>
 class List {
  public:
   static constexpr int kPoint = 4, kCell = 10;
-  void clear() { np_ = nc_ = 0; }
+  void clear(const double* origin) {
+    np_ = nc_ = 0;
+    for (int d = 0; d < 3; ++d) o_[d] = origin[d];
+  }
   void add_points(const Octree& t, std::uint32_t b, std::uint32_t e) {
     const std::size_t k = e - b;
     reserve(points_, cap_p_, np_ + k, kPoint);
-    const double* src[kPoint] = {t.sx(), t.sy(), t.sz(), t.sm()};
-    for (int c = 0; c < kPoint; ++c) std::copy(src[c] + b, src[c] + e, points_[c].data() + np_);
+    const double* src[3] = {t.sx(), t.sy(), t.sz()};
+    for (int c = 0; c < 3; ++c) {
+      T* dst = points_[c].data() + np_;
+      for (std::uint32_t i = b; i < e; ++i) dst[i - b] = static_cast<T>(src[c][i] - o_[c]);
+    }
+    std::transform(t.sm() + b, t.sm() + e, points_[3].data() + np_, [](double m) { return static_cast<T>(m); });
     np_ += k;
   }
   void add_cell(const OctreeNode& nd, bool quadrupole) {
     reserve(cells_, cap_c_, nc_ + 1, kCell);
-    cells_[0][nc_] = nd.com[0], cells_[1][nc_] = nd.com[1], cells_[2][nc_] = nd.com[2], cells_[3][nc_] = nd.mass;
-    for (int j = 0; j < 6; ++j) cells_[4 + j][nc_] = quadrupole ? nd.quad[j] : 0.0;
+    for (int d = 0; d < 3; ++d) cells_[d][nc_] = static_cast<T>(nd.com[d] - o_[d]);
+    cells_[3][nc_] = static_cast<T>(nd.mass);
+    for (int j = 0; j < 6; ++j) cells_[4 + j][nc_] = static_cast<T>(quadrupole ? nd.quad[j] : 0.0);
     ++nc_;
   }
   std::size_t points() const { return np_; }
   std::size_t cells() const { return nc_; }
-  const double* p(int c) const { return points_[c].data(); }
-  detail::CellList cell_list() const {
+  const T* p(int c) const { return points_[c].data(); }
+  detail::CellList<T> cell_list() const {
     return {cells_[0].data(), cells_[1].data(), cells_[2].data(), cells_[3].data(), cells_[4].data(),
             cells_[5].data(), cells_[6].data(), cells_[7].data(), cells_[8].data(), cells_[9].data(), nc_};
   }
 
  private:
   template <std::size_t K>
-  static void reserve(std::array<std::vector<double>, K>& v, std::size_t& cap, std::size_t need, int) {
+  static void reserve(std::array<std::vector<T>, K>& v, std::size_t& cap, std::size_t need, int) {
     if (need <= cap) return;
     cap = std::max<std::size_t>(need, 2 * cap + 256);
     for (auto& a : v) a.resize(cap);
   }
-  std::array<std::vector<double>, kPoint> points_;
-  std::array<std::vector<double>, kCell> cells_;
+  std::array<std::vector<T>, kPoint> points_;
+  std::array<std::vector<T>, kCell> cells_;
+  double o_[3] = {0.0, 0.0, 0.0};
   std::size_t np_ = 0, nc_ = 0, cap_p_ = 0, cap_c_ = 0;
 };
 
@@ -75,7 +88,8 @@ inline double box_dist2(const double* p, const double* lo, const double* hi) {
 // of the group (its bounding box) lies beyond l/theta + delta of the
 // node's centre of mass; that radius also exceeds the node's extent around
 // its centre of mass, so no accepted node can contain a target.
-void walk(const Octree& t, const OctreeNode& group, bool quadrupole, List& L) {
+template <class T>
+void walk(const Octree& t, const OctreeNode& group, bool quadrupole, List<T>& L) {
   const auto& nodes = t.nodes();
   const auto n = static_cast<std::uint32_t>(nodes.size());
   for (std::uint32_t k = 0; k < n;) {
@@ -109,6 +123,41 @@ std::vector<std::uint32_t> find_groups(const Octree& t, std::uint32_t size) {
   return groups;
 }
 
+// One walk per group, then the list summed for each of its targets. Every
+// target belongs to exactly one group, so each acceleration slot is written
+// by one task, in a fixed order.
+template <class T>
+void walk_groups(const Octree& t, const std::vector<std::uint32_t>& groups, const GravityDesc& d, const ForceState& s,
+                 double* a, double* phi, std::vector<double>& work) {
+  const std::size_t stride = s.stride();
+  const double eps2 = d.softening * d.softening, G = d.G;
+  oneapi::tbb::enumerable_thread_specific<List<T>> lists;
+  parallel_for(groups.size(), kGroupGrain, [&](std::size_t b, std::size_t e) {
+    List<T>& L = lists.local();
+    for (std::size_t g = b; g < e; ++g) {
+      const OctreeNode& group = t.nodes()[groups[g]];
+      const double origin[3] = {0.5 * (group.lo[0] + group.hi[0]), 0.5 * (group.lo[1] + group.hi[1]),
+                                0.5 * (group.lo[2] + group.hi[2])};
+      L.clear(origin);
+      walk(t, group, d.quadrupole, L);
+      const detail::CellList<T> cells = L.cell_list();
+      work[g] = static_cast<double>(group.end - group.begin) * static_cast<double>(L.points() + L.cells());
+      for (std::uint32_t k = group.begin; k < group.end; ++k) {
+        const T xi = static_cast<T>(t.sx()[k] - origin[0]), yi = static_cast<T>(t.sy()[k] - origin[1]),
+                zi = static_cast<T>(t.sz()[k] - origin[2]);
+        const detail::GravitySum pp =
+            detail::sum_points(L.p(0), L.p(1), L.p(2), L.p(3), L.points(), xi, yi, zi, static_cast<T>(eps2));
+        const detail::GravitySum pc = detail::sum_cells(cells, xi, yi, zi, static_cast<T>(eps2));
+        const std::uint32_t i = t.index(k);
+        if (a)
+          for (int c = 0; c < 3; ++c) a[c * stride + i] += G * (pp.a[c] + pc.a[c]);
+        // The self pair (r = eps) is removed as in direct summation.
+        if (phi) phi[i] = -G * (pp.phi + pc.phi - (eps2 > 0.0 ? t.sm()[k] / std::sqrt(eps2) : 0.0));
+      }
+    }
+  });
+}
+
 }  // namespace
 
 BarnesHutGravity::BarnesHutGravity(const GravityDesc& d) : d_(d), tree_(std::make_unique<Octree>()) {}
@@ -124,30 +173,11 @@ void BarnesHutGravity::evaluate(const ForceState& s, double* a, double* phi) con
   const auto t1 = clock::now();
   const Octree& t = *tree_;
   const std::vector<std::uint32_t> leaves = find_groups(t, static_cast<std::uint32_t>(d_.group_size));
-  const double eps2 = d_.softening * d_.softening, G = d_.G;
-  oneapi::tbb::enumerable_thread_specific<List> lists;
   std::vector<double> work(leaves.size());
-  parallel_for(leaves.size(), kGroupGrain, [&](std::size_t b, std::size_t e) {
-    List& L = lists.local();
-    for (std::size_t g = b; g < e; ++g) {
-      const OctreeNode& group = t.nodes()[leaves[g]];
-      L.clear();
-      walk(t, group, d_.quadrupole, L);
-      const detail::CellList cells = L.cell_list();
-      work[g] = static_cast<double>(group.end - group.begin) * static_cast<double>(L.points() + L.cells());
-      for (std::uint32_t k = group.begin; k < group.end; ++k) {
-        const double xi = t.sx()[k], yi = t.sy()[k], zi = t.sz()[k];
-        const detail::GravitySum pp =
-            detail::sum_points(L.p(0), L.p(1), L.p(2), L.p(3), L.points(), xi, yi, zi, eps2);
-        const detail::GravitySum pc = detail::sum_cells(cells, xi, yi, zi, eps2);
-        const std::uint32_t i = t.index(k);
-        if (a)
-          for (int c = 0; c < 3; ++c) a[c * stride + i] += G * (pp.a[c] + pc.a[c]);
-        // The self pair (r = eps) is removed as in direct summation.
-        if (phi) phi[i] = -G * (pp.phi + pc.phi - (eps2 > 0.0 ? t.sm()[k] / std::sqrt(eps2) : 0.0));
-      }
-    }
-  });
+  if (d_.precision == GravityPrecision::Mixed)
+    walk_groups<float>(t, leaves, d_, s, a, phi, work);
+  else
+    walk_groups<double>(t, leaves, d_, s, a, phi, work);
   const auto t2 = clock::now();
   stats_.interactions = 0.0;
   for (double w : work) stats_.interactions += w;
@@ -189,7 +219,8 @@ std::string gravity_number(double v);
 std::string BarnesHutGravity::describe() const {
   return "gravity_barnes_hut: octree (Morton keys), theta = " + gravity_number(d_.theta) +
          (d_.quadrupole ? ", quadrupole" : ", monopole") + ", leaf " + std::to_string(d_.leaf_size) + ", group " +
-         std::to_string(d_.group_size) + ", eps = " + gravity_number(d_.softening) + ", " + gravity_precision() +
+         std::to_string(d_.group_size) + ", eps = " + gravity_number(d_.softening) + ", " +
+         (d_.precision == GravityPrecision::Mixed ? std::string("mixed precision (single-precision interactions on offsets from each group's centre, double sums)") : gravity_precision()) +
          "; tree and sorted copies ~" + std::to_string(16 + 32 + 8 + 20) + " B/particle, rebuilt every force evaluation";
 }
 

@@ -178,6 +178,8 @@ ForceDesc read_force(TableReader r) {
     d.leaf_size = static_cast<int>(r.integer("leaf_size", d.leaf_size, 1, 1024));
     d.group_size = static_cast<int>(r.integer("group_size", d.group_size, 1, 4096));
     d.quadrupole = r.boolean("quadrupole", d.quadrupole);
+    d.precision = r.choice("precision", "double", {"double", "mixed"}) == "mixed" ? GravityPrecision::Mixed
+                                                                                 : GravityPrecision::Double;
     out = d;
   } else if (type == "uniform") {
     UniformFieldDesc d;

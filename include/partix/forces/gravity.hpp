@@ -11,6 +11,10 @@
 namespace partix {
 
 enum class GravitySolver : std::uint8_t { Direct, BarnesHut };
+// Mixed: Barnes-Hut interactions in single precision on offsets from each
+// group's centre, sums of lanes in double; tree, moments and state stay
+// double. Direct summation is the reference and always double.
+enum class GravityPrecision : std::uint8_t { Double, Mixed };
 
 struct GravityDesc {
   GravitySolver solver = GravitySolver::BarnesHut;
@@ -20,6 +24,7 @@ struct GravityDesc {
   int leaf_size = 16;         // most particles in a tree leaf
   int group_size = 64;        // most targets sharing one tree walk
   bool quadrupole = true;     // quadrupole moments (false: monopole only)
+  GravityPrecision precision = GravityPrecision::Double;  // Barnes-Hut interaction arithmetic
 };
 
 // Per-evaluation counters, for benchmarks and `partix info`.
