@@ -12,26 +12,39 @@ constexpr std::size_t kStrideQuantum = kAlignment / sizeof(double);
 
 std::size_t round_stride(std::size_t n) { return (n + kStrideQuantum - 1) / kStrideQuantum * kStrideQuantum; }
 
-// Rewrites one column out of place: op(in_block, out_block) per component
-// block, with blocks of element type T (bit copies: doubles stay exact).
+// Rewrites one column out of place into `scratch`, then swaps the two:
+// op(in_block, out_block) per component block, with blocks of element type
+// T (bit copies: doubles stay exact). The scratch buffer is reused from
+// column to column and call to call, so a compaction every step touches no
+// fresh pages. Slots from `size` to the stride are zeroed (the padding
+// invariant).
 template <class T, class Op>
-void rewrite_column(AlignedBuffer& col, int comps, std::size_t stride, Op&& op) {
-  AlignedBuffer out(col.bytes());
+void rewrite_column(AlignedBuffer& col, AlignedBuffer& scratch, int comps, std::size_t stride, std::size_t size,
+                    Op&& op) {
+  if (scratch.bytes() < col.bytes()) scratch.reset(col.bytes());
   for (int c = 0; c < comps; ++c) {
     const T* in = reinterpret_cast<const T*>(col.data()) + static_cast<std::size_t>(c) * stride;
-    T* dst = reinterpret_cast<T*>(out.data()) + static_cast<std::size_t>(c) * stride;
+    T* dst = reinterpret_cast<T*>(scratch.data()) + static_cast<std::size_t>(c) * stride;
     op(in, dst);
+    std::memset(dst + size, 0, (stride - size) * sizeof(T));
   }
-  col = std::move(out);
+  std::swap(col, scratch);
 }
 
 template <class Op>
-void rewrite_any(AlignedBuffer& col, Attr a, std::size_t stride, Op&& op) {
+void rewrite_any(AlignedBuffer& col, AlignedBuffer& scratch, Attr a, std::size_t stride, std::size_t size, Op&& op) {
   const AttrInfo info = attr_info(a);
   if (info.bytes_per_component == 8)
-    rewrite_column<std::uint64_t>(col, info.components, stride, op);
+    rewrite_column<std::uint64_t>(col, scratch, info.components, stride, size, op);
   else
-    rewrite_column<std::uint8_t>(col, info.components, stride, op);
+    rewrite_column<std::uint8_t>(col, scratch, info.components, stride, size, op);
+}
+
+// Columns of one shape share a scratch buffer, so swapping never leaves a
+// small buffer where a large one is needed next.
+std::size_t scratch_class(Attr a) {
+  const AttrInfo i = attr_info(a);
+  return i.components == 3 ? 0 : i.bytes_per_component == 8 ? 1 : 2;
 }
 
 }  // namespace
@@ -71,6 +84,7 @@ void ParticleStore::grow_to(std::size_t capacity) {
     column(a) = std::move(out);
   }
   stride_ = new_stride;
+  for (AlignedBuffer& b : scratch_) b.reset(0);  // sized for the old stride
 }
 
 void ParticleStore::reserve(std::size_t count) { grow_to(count); }
@@ -106,7 +120,7 @@ std::size_t ParticleStore::compact(std::span<const std::uint8_t> keep) {
   for (int k = 0; k < kAttrCount; ++k) {
     const Attr a = static_cast<Attr>(k);
     if (!has(a)) continue;
-    rewrite_any(column(a), a, stride_, [&](const auto* in, auto* out) {
+    rewrite_any(column(a), scratch_[scratch_class(a)], a, stride_, kept, [&](const auto* in, auto* out) {
       parallel_for(blocks, 1, [&](std::size_t b0, std::size_t b1) {
         for (std::size_t b = b0; b < b1; ++b) {
           std::size_t d = offsets[b];
@@ -125,7 +139,7 @@ void ParticleStore::permute(std::span<const std::uint32_t> perm) {
   for (int k = 0; k < kAttrCount; ++k) {
     const Attr a = static_cast<Attr>(k);
     if (!has(a)) continue;
-    rewrite_any(column(a), a, stride_, [&](const auto* in, auto* out) {
+    rewrite_any(column(a), scratch_[scratch_class(a)], a, stride_, n, [&](const auto* in, auto* out) {
       parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
         for (std::size_t i = b; i < e; ++i) out[i] = in[perm[i]];
       });

@@ -41,6 +41,10 @@ class AlignedBuffer {
   std::byte* data() { return data_; }
   const std::byte* data() const { return data_; }
   std::size_t bytes() const { return bytes_; }
+  friend void swap(AlignedBuffer& a, AlignedBuffer& b) noexcept {
+    std::swap(a.data_, b.data_);
+    std::swap(a.bytes_, b.bytes_);
+  }
 
  private:
   std::byte* data_ = nullptr;

@@ -77,6 +77,7 @@ class ParticleStore {
   std::size_t column_bytes(Attr a, std::size_t stride) const;
 
   std::array<AlignedBuffer, kAttrCount> columns_;
+  std::array<AlignedBuffer, 3> scratch_;  // reused by compact and permute: 3-vectors, 8-byte scalars, bytes
   AttrSet allocated_;
   std::size_t size_ = 0;
   std::size_t stride_ = 0;
