@@ -6,7 +6,9 @@ add_library(partix
   forces/drag.cpp
   forces/springs.cpp
   forces/uniform_field.cpp
+  integrate/adaptive.cpp
   integrate/explicit.cpp
+  integrate/implicit.cpp
   integrate/registry.cpp
   integrate/symplectic.cpp
   io/csv.cpp

@@ -36,3 +36,27 @@ double CentralAttractor::potential(const ForceState& s) const {
 }
 
 }  // namespace partix
+
+namespace partix {
+
+// da/dx = -GM [I / s^3 - 3 r r^T / s^5], s^2 = |r|^2 + eps^2 (symmetric;
+// its radial eigenvalue +2GM/r^3 is why backward Euler on an orbit needs
+// h^2 * 2GM/r^3 < 1 for the Newton matrix to stay positive definite).
+void CentralAttractor::jacobian_product(const ForceState& s, const double* ux, const double*, double* out) const {
+  const std::size_t st = s.stride();
+  const double eps2 = d_.softening * d_.softening;
+  parallel_for(s.n(), kElementGrain, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      const double r[3] = {s.x[i] - d_.center.x, s.x[st + i] - d_.center.y, s.x[2 * st + i] - d_.center.z};
+      const double s2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + eps2;
+      if (s2 == 0.0) continue;  // as in accumulate: no force, no derivative
+      const double inv_s = 1.0 / std::sqrt(s2);
+      const double inv_s3 = inv_s * inv_s * inv_s;
+      const double u[3] = {ux[i], ux[st + i], ux[2 * st + i]};
+      const double ru = (r[0] * u[0] + r[1] * u[1] + r[2] * u[2]) * 3.0 * inv_s * inv_s;
+      for (int c = 0; c < 3; ++c) out[c * st + i] -= d_.gm * inv_s3 * (u[c] - ru * r[c]);
+    }
+  });
+}
+
+}  // namespace partix

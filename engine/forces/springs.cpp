@@ -95,3 +95,61 @@ void Springs::on_reindex(std::span<const std::uint32_t> old_index, std::size_t o
 }
 
 }  // namespace partix
+
+namespace partix {
+namespace {
+
+// Applies one spring's force derivative, for the endpoint whose relative
+// state is (ux_i - ux_j, uv_i - uv_j), and adds it to f.
+//   K_x = -ks [l^ l^T + max(0, 1 - r/|l|) (I - l^ l^T)],  K_v = -kd l^ l^T.
+// Two documented approximations keep the Newton matrix M - h K_v - h^2 K_x
+// symmetric positive definite, so conjugate gradient applies: the
+// transverse term of a compressed spring (1 - r/|l| < 0) is dropped, and so
+// is the damping's derivative with respect to position (not symmetric).
+// Full Newton still converges to the exact backward-Euler state, because
+// its residual uses the exact forces; only the rate suffers.
+void spring_jacobian(const Spring& sp, const ForceState& s, std::size_t i, std::size_t j, const double* ux,
+                     const double* uv, double f[3]) {
+  const std::size_t st = s.stride();
+  double l[3], dx[3], dv[3];
+  for (int c = 0; c < 3; ++c) {
+    l[c] = s.x[c * st + i] - s.x[c * st + j];
+    dx[c] = ux[c * st + i] - ux[c * st + j];
+    dv[c] = uv[c * st + i] - uv[c * st + j];
+  }
+  const double len = std::sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]);
+  if (len == 0.0) {
+    // A zero-rest spring's elastic force is exactly linear (-ks l) at any
+    // length; without an axis there is no damping direction, and a spring
+    // of non-zero rest length exerts nothing here (as in accumulate).
+    if (sp.rest_length == 0.0)
+      for (int c = 0; c < 3; ++c) f[c] -= sp.stiffness * dx[c];
+    return;
+  }
+  for (double& c : l) c /= len;
+  const double lx = l[0] * dx[0] + l[1] * dx[1] + l[2] * dx[2];
+  const double lv = l[0] * dv[0] + l[1] * dv[1] + l[2] * dv[2];
+  const double transverse = std::max(0.0, 1.0 - sp.rest_length / len);
+  for (int c = 0; c < 3; ++c)
+    f[c] -= sp.stiffness * (lx * l[c] + transverse * (dx[c] - lx * l[c])) + sp.damping * lv * l[c];
+}
+
+}  // namespace
+
+void Springs::jacobian_product(const ForceState& s, const double* ux, const double* uv, double* out) const {
+  const std::size_t st = s.stride();
+  const std::size_t n = std::min<std::size_t>(s.n(), max_index_);
+  parallel_for(n, kSpringGrain, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      double f[3] = {0.0, 0.0, 0.0};
+      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+        const Spring& sp = springs_[incident_[k]];
+        spring_jacobian(sp, s, i, sp.a == i ? sp.b : sp.a, ux, uv, f);
+      }
+      const double inv_m = 1.0 / s.mass(i);
+      for (int c = 0; c < 3; ++c) out[c * st + i] += f[c] * inv_m;
+    }
+  });
+}
+
+}  // namespace partix

@@ -24,3 +24,10 @@ double UniformField::potential(const ForceState& s) const {
 }
 
 }  // namespace partix
+
+namespace partix {
+
+// A constant field does not depend on the state: its Jacobian is zero.
+void UniformField::jacobian_product(const ForceState&, const double*, const double*, double*) const {}
+
+}  // namespace partix

@@ -1,5 +1,7 @@
 #include "partix/integrate/symplectic.hpp"
 
+#include <cmath>
+
 #include "vector_ops.hpp"
 
 namespace partix {
@@ -30,6 +32,22 @@ StepResult Leapfrog::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t,
   d.accelerations(s.x, s.v, t + dt, s.a);
   for_segments(s.len, [&](std::size_t b, Eigen::Index m) { seg(s.v, b, m) += h2 * seg(s.a, b, m); });
   return {true, dt, dt};
+}
+
+}  // namespace partix
+
+namespace partix {
+
+StepResult Yoshida4::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) {
+  const double w1 = 1.0 / (2.0 - std::cbrt(2.0));
+  const double w0 = 1.0 - 2.0 * w1;
+  const double w[3] = {w1, w0, w1};
+  bool valid = a_valid;
+  for (double wk : w) {
+    valid = leapfrog_.step(s, valid, d, t, wk * dt).a_valid;
+    t += wk * dt;
+  }
+  return {valid, dt, dt};
 }
 
 }  // namespace partix

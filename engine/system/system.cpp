@@ -9,7 +9,8 @@
 
 namespace partix {
 
-System::System(const SystemDesc& desc) : desc_(desc), integrator_(make_integrator(desc.integrator)) {
+System::System(const SystemDesc& desc)
+    : desc_(desc), integrator_(make_integrator(desc.integrator, desc.integrator_options)) {
   if (!integrator_) throw std::invalid_argument("unknown integrator '" + desc.integrator + "'");
   store_.set_uniform_mass(desc.uniform_mass);
   store_.allocate(desc.attributes);
@@ -19,6 +20,9 @@ System::System(const SystemDesc& desc) : desc_(desc), integrator_(make_integrato
 System::~System() = default;
 
 void System::add_kernel(std::unique_ptr<ForceKernel> k) {
+  if (integrator_->needs_jacobian() && !k->has_jacobian())
+    throw SceneError("force kernel '" + std::string(k->name()) + "' cannot supply a Jacobian, which integrator '" +
+                     desc_.integrator + "' needs; choose an explicit, symplectic or adaptive integrator");
   store_.allocate(k->needs().attributes);
   kernels_.push_back(std::move(k));
   a_valid_ = false;
@@ -141,6 +145,7 @@ void System::ensure_accelerations() {
 }
 
 void System::accelerations(const double* x, const double* v, double t, double* a) {
+  ++evaluations_;
   const std::size_t len = store_.vec_len();
   parallel_for(len, kElementGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) a[i] = 0.0;
@@ -157,6 +162,52 @@ void System::accelerations(const double* x, const double* v, double t, double* a
     for (std::size_t i = b; i < e; ++i)
       if (pinned[i]) a[i] = a[st + i] = a[2 * st + i] = 0.0;
   });
+}
+
+void System::jacobian_product(const double* x, const double* v, double t, const double* ux, const double* uv,
+                              double* out) {
+  ++jacobian_products_;
+  const std::size_t len = store_.vec_len();
+  parallel_for(len, kElementGrain, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) out[i] = 0.0;
+  });
+  const ForceState s{store_, x, v, t};
+  for (const auto& k : kernels_) k->jacobian_product(s, ux, uv, out);
+  // Pinned particles' accelerations are held at zero, so are their rows.
+  filter_constrained(out);
+}
+
+std::string_view System::missing_jacobian() const {
+  for (const auto& k : kernels_)
+    if (!k->has_jacobian()) return k->name();
+  return {};
+}
+
+void System::masses(double* m) const {
+  const std::size_t n = store_.size(), st = store_.stride();
+  for (int c = 0; c < 3; ++c)
+    parallel_for(st, kElementGrain, [&](std::size_t b, std::size_t e) {
+      // Padding slots get mass 1, so dividing by it is harmless.
+      for (std::size_t i = b; i < e; ++i) m[c * st + i] = i < n ? store_.mass(i) : 1.0;
+    });
+}
+
+void System::filter_constrained(double* u) const {
+  if (!store_.has(Attr::Pinned)) return;
+  const std::uint8_t* pinned = store_.flags(Attr::Pinned);
+  const std::size_t st = store_.stride();
+  parallel_for(store_.size(), kElementGrain, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i)
+      if (pinned[i]) u[i] = u[st + i] = u[2 * st + i] = 0.0;
+  });
+}
+
+StepCounters System::counters() const {
+  StepCounters c = integrator_->counters();
+  c.accepted = step_;
+  c.evaluations = evaluations_;
+  c.jacobian_products = jacobian_products_;
+  return c;
 }
 
 void System::check_finite() const {

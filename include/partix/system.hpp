@@ -15,6 +15,7 @@
 #include "partix/core/vec3.hpp"
 #include "partix/forces/force_kernel.hpp"
 #include "partix/integrate/integrator.hpp"
+#include "partix/integrate/options.hpp"
 #include "partix/system/collider.hpp"
 #include "partix/system/emitter.hpp"
 #include "partix/system/profile.hpp"
@@ -29,6 +30,7 @@ struct CullDesc {
 struct SystemDesc {
   double dt = 1e-3;                   // time step
   std::string integrator = "leapfrog"; // see integrator_names()
+  IntegratorOptions integrator_options{};  // tolerances and controller (adaptive), Newton and CG (implicit)
   std::uint64_t seed = 1;             // seeds emitters
   double uniform_mass = 1.0;          // mass of every particle without a Mass attribute
   AttrSet attributes;                 // attributes to allocate beyond what kernels declare
@@ -74,6 +76,15 @@ class System final : public Derivatives {
   void ensure_accelerations();
   // Derivatives: zero, sum of kernels, pinned particles held.
   void accelerations(const double* x, const double* v, double t, double* a) override;
+  // Derivatives for implicit methods: the kernels' Jacobians, masses, and
+  // pinned particles as constraints.
+  void jacobian_product(const double* x, const double* v, double t, const double* ux, const double* uv,
+                        double* out) override;
+  std::string_view missing_jacobian() const override;
+  void masses(double* m) const override;
+  void filter_constrained(double* u) const override;
+  // Accepted and rejected steps, derivative evaluations, solver iterations.
+  StepCounters counters() const;
 
   Diagnostics diagnostics() const;
   double time() const { return time_ + time_comp_; }
@@ -114,6 +125,8 @@ class System final : public Derivatives {
   double time_comp_ = 0.0;  // compensation term of the running time sum
   std::int64_t step_ = 0;
   bool a_valid_ = false;
+  std::int64_t evaluations_ = 0;
+  std::int64_t jacobian_products_ = 0;
   std::uint64_t emitted_ = 0;
   std::uint64_t culled_ = 0;
 };

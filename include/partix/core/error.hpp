@@ -21,4 +21,12 @@ class NonFiniteError : public std::runtime_error {
   std::string attribute;
 };
 
+// A solver could not advance the state: an adaptive step size underflowed,
+// or an implicit method's Newton iteration or linear solve failed. The
+// message names the step, the method and what to change.
+class SolverError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 }  // namespace partix

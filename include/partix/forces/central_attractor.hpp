@@ -17,6 +17,8 @@ class CentralAttractor final : public ForceKernel {
   explicit CentralAttractor(const CentralAttractorDesc& d) : d_(d) {}
   std::string_view name() const override { return "central_attractor"; }
   void accumulate(const ForceState& s, double* a) const override;
+  bool has_jacobian() const override { return true; }
+  void jacobian_product(const ForceState& s, const double* ux, const double* uv, double* out) const override;
   bool has_potential() const override { return true; }
   double potential(const ForceState& s) const override;
 

@@ -14,6 +14,8 @@ class Drag final : public ForceKernel {
   explicit Drag(const DragDesc& d) : d_(d) {}
   std::string_view name() const override { return "drag"; }
   void accumulate(const ForceState& s, double* a) const override;
+  bool has_jacobian() const override { return true; }
+  void jacobian_product(const ForceState& s, const double* ux, const double* uv, double* out) const override;
 
  private:
   DragDesc d_;

@@ -46,6 +46,13 @@ class ForceKernel {
   virtual void accumulate(const ForceState& s, double* a) const = 0;
   virtual bool has_potential() const { return false; }
   virtual double potential(const ForceState&) const { return 0.0; }
+  // Implicit integrators need the derivative of the accelerations. A kernel
+  // that can supply it says so and adds (da/dx) ux + (da/dv) uv for its own
+  // particles' slots to out (a matrix-free product: no global matrix). A
+  // kernel without one makes such integrators refuse the system.
+  virtual bool has_jacobian() const { return false; }
+  virtual void jacobian_product(const ForceState& /*s*/, const double* /*ux*/, const double* /*uv*/,
+                                double* /*out*/) const {}
   // Called after particles are removed or reordered: old_index[new] gives
   // the previous index of each surviving particle. Kernels that hold
   // particle indices (springs) remap them here.

@@ -23,6 +23,8 @@ class Springs final : public ForceKernel {
   explicit Springs(std::vector<Spring> springs);
   std::string_view name() const override { return "springs"; }
   void accumulate(const ForceState& s, double* a) const override;
+  bool has_jacobian() const override { return true; }
+  void jacobian_product(const ForceState& s, const double* ux, const double* uv, double* out) const override;
   bool has_potential() const override { return true; }
   double potential(const ForceState& s) const override;
   void on_reindex(std::span<const std::uint32_t> old_index, std::size_t old_size) override;

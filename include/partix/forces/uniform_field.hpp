@@ -14,6 +14,8 @@ class UniformField final : public ForceKernel {
   explicit UniformField(const UniformFieldDesc& d) : d_(d) {}
   std::string_view name() const override { return "uniform_field"; }
   void accumulate(const ForceState& s, double* a) const override;
+  bool has_jacobian() const override { return true; }
+  void jacobian_product(const ForceState& s, const double* ux, const double* uv, double* out) const override;
   bool has_potential() const override { return true; }
   double potential(const ForceState& s) const override;
 

@@ -4,6 +4,7 @@
 // vectors are the store's full 3*stride blocks, so whole-state algebra is a
 // loop over one contiguous array (Eigen maps in the implementations).
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string_view>
@@ -16,6 +17,36 @@ class Derivatives {
   virtual ~Derivatives() = default;
   // Writes into a (3*stride) the accelerations of the state (x, v) at t.
   virtual void accelerations(const double* x, const double* v, double t, double* a) = 0;
+
+  // For implicit methods. The Jacobian is only ever applied, never formed
+  // (matrix-free Newton-CG), so a kernel adds its part without the system
+  // needing a global sparse matrix.
+  //
+  // Writes out = (da/dx) ux + (da/dv) uv at the state (x, v, t); rows of
+  // constrained (pinned) particles are zero, as their accelerations are.
+  virtual void jacobian_product(const double* /*x*/, const double* /*v*/, double /*t*/, const double* /*ux*/,
+                                const double* /*uv*/, double* /*out*/) {}
+  // The name of a force kernel that cannot supply its Jacobian, or "" when
+  // every kernel can (then jacobian_product is exact up to the kernels'
+  // documented approximations).
+  virtual std::string_view missing_jacobian() const { return "no Jacobian available"; }
+  // Writes the mass of each slot of a 3*stride block (1 in padding slots),
+  // so an implicit method can form the symmetric M - h K_v - h^2 K_x.
+  virtual void masses(double* m) const = 0;
+  // Zeroes the components of u that belong to constrained particles: the
+  // filter S of Baraff & Witkin's modified conjugate gradient.
+  virtual void filter_constrained(double* /*u*/) const {}
+};
+
+// Work counters of a run, for reports and the work-precision benchmark.
+struct StepCounters {
+  std::int64_t accepted = 0;      // steps kept
+  std::int64_t rejected = 0;      // steps an adaptive method tried and threw away
+  std::int64_t evaluations = 0;   // derivative (acceleration) evaluations
+  std::int64_t jacobian_products = 0;  // Jacobian-vector products (implicit methods)
+  std::int64_t newton_iterations = 0;  // Newton iterations (implicit methods)
+  std::int64_t cg_iterations = 0;      // conjugate-gradient iterations (implicit methods)
+  std::int64_t cg_unconverged = 0;     // linear solves that stopped at the iteration limit (round-off bound)
 };
 
 // The phase-space state the integrator advances in place.
@@ -44,11 +75,21 @@ class Integrator {
   // Advances (x, v) from t by (about) dt. On entry s.a holds the
   // accelerations of (x, v) when a_valid is true.
   virtual StepResult step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) = 0;
+  // True for methods that call Derivatives::jacobian_product.
+  virtual bool needs_jacobian() const { return false; }
+  // Steps rejected and solver iterations so far (the system counts accepted
+  // steps and evaluations itself).
+  virtual StepCounters counters() const { return {}; }
 };
 
+struct IntegratorOptions;
 // Creates an integrator by scene name; nullptr for an unknown name.
 std::unique_ptr<Integrator> make_integrator(std::string_view name);
+// The same, with the adaptive and implicit settings of a scene.
+std::unique_ptr<Integrator> make_integrator(std::string_view name, const IntegratorOptions& options);
 // Every name make_integrator accepts, for validation messages and docs.
 std::span<const std::string_view> integrator_names();
+// True for the methods that choose their own step (dopri5, bs32, doubling).
+bool is_adaptive_integrator(std::string_view name);
 
 }  // namespace partix

@@ -1,0 +1,79 @@
+#pragma once
+// What every adaptive method shares: the scaled error norm and the step
+// size controller.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+
+#include "partix/core/error.hpp"
+#include "partix/integrate/options.hpp"
+#include "vector_ops.hpp"
+
+namespace partix::detail {
+
+// max_i |e_i| / (atol + rtol * max(|y0_i|, |y1_i|)) over one state block.
+// The maximum rather than Hairer's RMS: in an N-particle state the RMS
+// dilutes one particle's close encounter among N quiet ones, and it would
+// also count the zero padding slots. Order-independent, so deterministic.
+inline double scaled_error(const double* err, const double* y0, const double* y1, std::size_t len,
+                           const AdaptiveDesc& d) {
+  const std::size_t chunks = (len + kReduceBlock - 1) / kReduceBlock;
+  std::vector<double> part(chunks, 0.0);
+  parallel_for(chunks, 1, [&](std::size_t c0, std::size_t c1) {
+    for (std::size_t c = c0; c < c1; ++c) {
+      double m = 0.0;
+      for (std::size_t i = c * kReduceBlock; i < std::min(len, (c + 1) * kReduceBlock); ++i) {
+        const double sc = d.atol + d.rtol * std::max(std::abs(y0[i]), std::abs(y1[i]));
+        // A NaN error must reject the step, so compare the negated way.
+        const double r = std::abs(err[i]) / sc;
+        m = !(r <= m) ? r : m;
+      }
+      part[c] = m;
+    }
+  });
+  double m = 0.0;
+  for (double p : part) m = !(p <= m) ? p : m;
+  return m;
+}
+
+// PI step-size controller (Gustafsson; Hairer & Wanner II, IV.2):
+//   factor = safety * err^-alpha * err_prev^beta,
+// alpha = 1/k - 0.75 beta, beta = 0.2/k (0.04 for Dormand-Prince, Hairer's
+// choice), k = the order of the local error estimate. The integral
+// controller is beta = 0. The factor is clamped to [factor_min,
+// factor_max], and a step that follows a rejection may not grow.
+class Controller {
+ public:
+  Controller(const AdaptiveDesc& d, int k)
+      : d_(d), beta_(d.controller == StepController::PI ? 0.2 / k : 0.0), alpha_(1.0 / k - 0.75 * beta_), k_(k) {}
+
+  // Factor for the next step after an accepted step of scaled error err <= 1.
+  double accepted(double err) {
+    double f = err == 0.0 ? d_.factor_max : d_.safety * std::pow(err, -alpha_) * std::pow(err_prev_, beta_);
+    f = std::clamp(f, d_.factor_min, d_.factor_max);
+    if (after_reject_) f = std::min(f, 1.0);
+    // Hairer's floor: one exceptionally exact step must not license a huge
+    // jump through the beta term next time.
+    err_prev_ = std::max(err, 1e-4);
+    after_reject_ = false;
+    return f;
+  }
+  // Factor for the retry after a rejected step (err > 1, or NaN).
+  double rejected(double err) {
+    after_reject_ = true;
+    if (!(err < 1e300)) return d_.factor_min;  // NaN / overflow: shrink hard
+    return std::clamp(d_.safety * std::pow(err, -1.0 / k_), d_.factor_min, 1.0);
+  }
+  // Clamps a proposed step to dt_max.
+  double limit(double h) const { return d_.dt_max > 0.0 ? std::min(h, d_.dt_max) : h; }
+
+ private:
+  AdaptiveDesc d_;
+  double beta_;
+  double alpha_;
+  int k_;
+  double err_prev_ = 1e-4;
+  bool after_reject_ = false;
+};
+
+}  // namespace partix::detail
