@@ -11,6 +11,11 @@ add_executable(partix_tests
   test_scene_errors.cpp
   test_cli.cpp
   test_hello.cpp
+  test_stability.cpp
+  test_adaptive.cpp
+  test_implicit.cpp
+  test_extreme.cpp
+  test_integrator_scene_errors.cpp
 )
 target_link_libraries(partix_tests PRIVATE partix GTest::gtest_main partix_flags)
 target_compile_definitions(partix_tests PRIVATE

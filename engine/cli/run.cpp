@@ -46,6 +46,31 @@ void write_profile(const System& sys, const std::string& dir, bool print) {
   std::fclose(f);
 }
 
+// The integrator's work: one line on stderr and counters.csv, so adaptive
+// and implicit runs show what they cost (and how often a step was retried).
+void write_counters(const System& sys, const std::string& dir, bool print) {
+  const StepCounters c = sys.counters();
+  const std::string path = dir + "/counters.csv";
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error(path + ": cannot open for writing");
+  std::fputs("integrator,accepted,rejected,evaluations,jacobian_products,newton_iterations,cg_iterations,cg_unconverged\n", f);
+  std::fprintf(f, "%s,%lld,%lld,%lld,%lld,%lld,%lld,%lld\n", std::string(sys.integrator().name()).c_str(),
+               static_cast<long long>(c.accepted), static_cast<long long>(c.rejected),
+               static_cast<long long>(c.evaluations), static_cast<long long>(c.jacobian_products),
+               static_cast<long long>(c.newton_iterations), static_cast<long long>(c.cg_iterations),
+               static_cast<long long>(c.cg_unconverged));
+  std::fclose(f);
+  if (!print) return;
+  std::fprintf(stderr, "%s: %lld steps accepted, %lld rejected, %lld derivative evaluations",
+               std::string(sys.integrator().name()).c_str(), static_cast<long long>(c.accepted),
+               static_cast<long long>(c.rejected), static_cast<long long>(c.evaluations));
+  if (c.newton_iterations > 0)
+    std::fprintf(stderr, ", %lld Newton iterations, %lld CG iterations (%lld solves at the limit)",
+                 static_cast<long long>(c.newton_iterations), static_cast<long long>(c.cg_iterations),
+                 static_cast<long long>(c.cg_unconverged));
+  std::fputs("\n", stderr);
+}
+
 int run_scene(const RunOptions& o) {
   SceneDesc scene = load_scene(o.scene, o.sets);
   apply_cli_overrides(o, scene);
@@ -83,9 +108,14 @@ int run_scene(const RunOptions& o) {
     std::fprintf(stderr, "error: %s (dt = %g, integrator %s); outputs up to the last good step are kept in %s\n",
                  e.what(), scene.system.dt, scene.system.integrator.c_str(), dir.c_str());
     return kExitNonFinite;
+  } catch (const SolverError& e) {
+    progress.finish(sys->step_index(), sys->time(), sys->store().size());
+    std::fprintf(stderr, "error: %s; outputs up to the last good step are kept in %s\n", e.what(), dir.c_str());
+    return kExitNonFinite;
   }
   progress.finish(sys->step_index(), sys->time(), sys->store().size());
   if (o.profile) write_profile(*sys, dir, !o.quiet);
+  write_counters(*sys, dir, !o.quiet);
   return 0;
 }
 

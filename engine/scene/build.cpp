@@ -38,6 +38,32 @@ void place_rope(const RopeDesc& d, Placer& p, std::vector<Spring>& springs) {
   }
 }
 
+void place_cloth(const ClothDesc& d, Placer& p, std::vector<Spring>& springs) {
+  const int n = d.count;
+  const double h = d.size / (n - 1);
+  std::vector<std::uint32_t> id(static_cast<std::size_t>(n) * n);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const bool pinned = d.pin_corners && j == n - 1 && (i == 0 || i == n - 1);
+      id[j * n + i] = static_cast<std::uint32_t>(p.place(d.origin + Vec3{i * h, j * h, 0.0}, {}, d.mass, std::nullopt, pinned));
+    }
+  // (di, dj) offsets of each spring family from particle (i, j).
+  struct Family {
+    int di, dj;
+    double ks;
+  };
+  const Family families[] = {{1, 0, d.stiffness},       {0, 1, d.stiffness},      {1, 1, d.shear_stiffness},
+                             {-1, 1, d.shear_stiffness}, {2, 0, d.bend_stiffness}, {0, 2, d.bend_stiffness}};
+  for (const Family& f : families)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const int i2 = i + f.di, j2 = j + f.dj;
+        if (i2 < 0 || i2 >= n || j2 >= n) continue;
+        const double rest = h * std::sqrt(static_cast<double>(f.di * f.di + f.dj * f.dj));
+        springs.push_back({id[j * n + i], id[j2 * n + i2], rest, f.ks, d.damping});
+      }
+}
+
 void place_orbit(const OrbitDesc& d, Placer& p) {
   // Pericentre distance a(1-e), speed from the vis-viva equation.
   const double rp = d.semi_major_axis * (1.0 - d.eccentricity);
@@ -62,6 +88,9 @@ AttrSet scene_attributes(const SceneDesc& s) {
     if (const auto* r = std::get_if<RopeDesc>(&g)) {
       if (differs(r->mass, um)) a.insert(Attr::Mass);
       if (r->pin_start || r->pin_end) a.insert(Attr::Pinned);
+    } else if (const auto* c = std::get_if<ClothDesc>(&g)) {
+      if (differs(c->mass, um)) a.insert(Attr::Mass);
+      if (c->pin_corners) a.insert(Attr::Pinned);
     } else if (differs(std::get<OrbitDesc>(g).mass, um)) {
       a.insert(Attr::Mass);
     }
@@ -86,6 +115,8 @@ std::unique_ptr<System> build_system(const SceneDesc& s) {
   for (const GeneratorDesc& g : s.generators) {
     if (const auto* r = std::get_if<RopeDesc>(&g))
       place_rope(*r, placer, generated);
+    else if (const auto* c = std::get_if<ClothDesc>(&g))
+      place_cloth(*c, placer, generated);
     else
       place_orbit(std::get<OrbitDesc>(g), placer);
   }

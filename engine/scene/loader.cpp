@@ -20,6 +20,32 @@ using detail::TableReader;
 constexpr Range kUnitOpen{0.0, 1.0, false, true};
 constexpr std::int64_t kMaxCount = 2'000'000'000;
 
+void read_adaptive(TableReader r, AdaptiveDesc& d) {
+  d.rtol = r.number("rtol", d.rtol, Range{0.0, 1.0, true, true});
+  d.atol = r.number("atol", d.atol, kNonNegative);
+  d.controller = r.choice("controller", "pi", {"pi", "integral"}) == "pi" ? StepController::PI : StepController::Integral;
+  d.safety = r.number("safety", d.safety, Range{0.0, 1.0, true, false});
+  d.factor_min = r.number("factor_min", d.factor_min, Range{0.0, 1.0, true, true});
+  d.factor_max = r.number("factor_max", d.factor_max, Range{1.0, 1e308, true, false});
+  d.dt_max = r.number("dt_max", d.dt_max, kNonNegative);
+  d.max_rejections = static_cast<int>(r.integer("max_rejections", d.max_rejections, 1, 100000));
+  std::vector<std::string_view> fixed;
+  for (std::string_view n : integrator_names())
+    if (!is_adaptive_integrator(n)) fixed.push_back(n);
+  d.base = r.choice("base", d.base, fixed);
+  d.richardson = r.boolean("richardson", d.richardson);
+  r.finish();
+}
+
+void read_implicit(TableReader r, ImplicitDesc& d) {
+  d.newton = r.choice("newton", "linearised", {"linearised", "full"}) == "full" ? NewtonMode::Full : NewtonMode::Linearised;
+  d.newton_tol = r.number("newton_tol", d.newton_tol, Range{0.0, 1.0, true, true});
+  d.newton_max_iterations = static_cast<int>(r.integer("newton_max_iterations", d.newton_max_iterations, 1, 10000));
+  d.cg_tol = r.number("cg_tol", d.cg_tol, Range{0.0, 1.0, true, true});
+  d.cg_max_iterations = static_cast<int>(r.integer("cg_max_iterations", d.cg_max_iterations, 0, 1'000'000'000));
+  r.finish();
+}
+
 void read_simulation(TableReader r, SceneDesc& s) {
   std::vector<std::string_view> names(integrator_names().begin(), integrator_names().end());
   s.system.dt = r.number("dt", s.system.dt, kPositive);
@@ -27,6 +53,8 @@ void read_simulation(TableReader r, SceneDesc& s) {
   s.system.integrator = r.choice("integrator", s.system.integrator, names);
   s.system.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, INT64_MAX));
   s.system.threads = static_cast<int>(r.integer("threads", 0, 0, 4096));
+  if (auto t = r.table("adaptive")) read_adaptive(*t, s.system.integrator_options.adaptive);
+  if (auto t = r.table("implicit")) read_implicit(*t, s.system.integrator_options.implicit);
   r.finish();
 }
 
@@ -70,8 +98,24 @@ BodyDesc read_body(TableReader r) {
   return b;
 }
 
+ClothDesc read_cloth(TableReader& r) {
+  ClothDesc d;
+  d.count = static_cast<int>(r.integer("count", d.count, 2, 40'000));
+  d.size = r.number("size", d.size, kPositive);
+  d.origin = r.vec3("origin", d.origin);
+  d.mass = r.maybe_number("mass", kPositive);
+  d.stiffness = r.number("stiffness", d.stiffness, kPositive);
+  d.shear_stiffness = r.number("shear_stiffness", d.shear_stiffness, kNonNegative);
+  d.bend_stiffness = r.number("bend_stiffness", d.bend_stiffness, kNonNegative);
+  d.damping = r.number("damping", d.damping, kNonNegative);
+  d.pin_corners = r.boolean("pin_corners", d.pin_corners);
+  r.finish();
+  return d;
+}
+
 GeneratorDesc read_generator(TableReader r, const SceneDesc& s) {
-  const std::string type = r.require_choice("type", {"rope", "orbit"});
+  const std::string type = r.require_choice("type", {"rope", "orbit", "cloth"});
+  if (type == "cloth") return read_cloth(r);
   if (type == "rope") {
     RopeDesc d;
     d.count = static_cast<int>(r.integer("count", d.count, 2, kMaxCount));
@@ -186,6 +230,7 @@ EmitterDesc read_emitter(TableReader r) {
 
 std::size_t generator_count(const GeneratorDesc& g) {
   if (const auto* rope = std::get_if<RopeDesc>(&g)) return static_cast<std::size_t>(rope->count);
+  if (const auto* cloth = std::get_if<ClothDesc>(&g)) return static_cast<std::size_t>(cloth->count) * cloth->count;
   return 1;
 }
 
