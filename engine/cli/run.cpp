@@ -1,5 +1,6 @@
 #include <oneapi/tbb/global_control.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -71,6 +72,19 @@ void write_counters(const System& sys, const std::string& dir, bool print) {
   std::fputs("\n", stderr);
 }
 
+// A state can be finite while its energy is not (|v| > 1e154 overflows
+// v^2): stop with the diagnostic rather than write inf into the table.
+void check_diagnostics(const System& s, const Diagnostics& d) {
+  if (std::isfinite(d.kinetic) && std::isfinite(d.potential)) return;
+  const ParticleStore& st = s.store();
+  const double* v = st.vec(Attr::Velocity);
+  const std::size_t n = st.size(), str = st.stride();
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(st.mass(i) * (v[i] * v[i] + v[str + i] * v[str + i] + v[2 * str + i] * v[2 * str + i])))
+      throw NonFiniteError(s.step_index(), st.ids()[i], "kinetic energy");
+  throw NonFiniteError(s.step_index(), n ? st.ids()[0] : 0, "potential energy");
+}
+
 int run_scene(const RunOptions& o) {
   SceneDesc scene = load_scene(o.scene, o.sets);
   apply_cli_overrides(o, scene);
@@ -89,7 +103,11 @@ int run_scene(const RunOptions& o) {
   const std::int64_t total = scene.steps;
   sys->add_observer([&](System& s) {
     const std::int64_t k = s.step_index();
-    if (diag && (k % diag_every == 0 || k == total)) diag->write(s.diagnostics());
+    if (diag && (k % diag_every == 0 || k == total)) {
+      const Diagnostics d = s.diagnostics();
+      check_diagnostics(s, d);
+      diag->write(d);
+    }
     if ((snap_every > 0 && k % snap_every == 0) || total == 0) {
       s.ensure_accelerations();
       write_snapshot_csv(s, snapshot_name(dir, k));

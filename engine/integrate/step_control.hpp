@@ -24,8 +24,10 @@ inline double scaled_error(const double* err, const double* y0, const double* y1
       double m = 0.0;
       for (std::size_t i = c * kReduceBlock; i < std::min(len, (c + 1) * kReduceBlock); ++i) {
         const double sc = d.atol + d.rtol * std::max(std::abs(y0[i]), std::abs(y1[i]));
-        // A NaN error must reject the step, so compare the negated way.
-        const double r = std::abs(err[i]) / sc;
+        // A zero error is no error even where the scale is 0 (atol = 0 on a
+        // component that is exactly 0, as z in a plane problem), and a NaN
+        // error must reject the step, hence the negated comparison.
+        const double r = err[i] == 0.0 ? 0.0 : std::abs(err[i]) / sc;
         m = !(r <= m) ? r : m;
       }
       part[c] = m;
