@@ -17,21 +17,24 @@ namespace partix::detail {
 // also count the zero padding slots. Order-independent, so deterministic.
 inline double scaled_error(const double* err, const double* y0, const double* y1, std::size_t len,
                            const AdaptiveDesc& d) {
+  auto block_max = [&](std::size_t b, std::size_t e) {
+    double m = 0.0;
+    for (std::size_t i = b; i < e; ++i) {
+      const double sc = d.atol + d.rtol * std::max(std::abs(y0[i]), std::abs(y1[i]));
+      // A zero error is no error even where the scale is 0 (atol = 0 on a
+      // component that is exactly 0, as z in a plane problem), and a NaN
+      // error must reject the step, hence the negated comparison.
+      const double r = err[i] == 0.0 ? 0.0 : std::abs(err[i]) / sc;
+      m = !(r <= m) ? r : m;
+    }
+    return m;
+  };
+  // Small states (every step of a few-body problem): no tasks, no heap.
+  if (len <= kReduceBlock) return block_max(0, len);
   const std::size_t chunks = (len + kReduceBlock - 1) / kReduceBlock;
   std::vector<double> part(chunks, 0.0);
   parallel_for(chunks, 1, [&](std::size_t c0, std::size_t c1) {
-    for (std::size_t c = c0; c < c1; ++c) {
-      double m = 0.0;
-      for (std::size_t i = c * kReduceBlock; i < std::min(len, (c + 1) * kReduceBlock); ++i) {
-        const double sc = d.atol + d.rtol * std::max(std::abs(y0[i]), std::abs(y1[i]));
-        // A zero error is no error even where the scale is 0 (atol = 0 on a
-        // component that is exactly 0, as z in a plane problem), and a NaN
-        // error must reject the step, hence the negated comparison.
-        const double r = err[i] == 0.0 ? 0.0 : std::abs(err[i]) / sc;
-        m = !(r <= m) ? r : m;
-      }
-      part[c] = m;
-    }
+    for (std::size_t c = c0; c < c1; ++c) part[c] = block_max(c * kReduceBlock, std::min(len, (c + 1) * kReduceBlock));
   });
   double m = 0.0;
   for (double p : part) m = !(p <= m) ? p : m;
@@ -51,7 +54,8 @@ class Controller {
 
   // Factor for the next step after an accepted step of scaled error err <= 1.
   double accepted(double err) {
-    double f = err == 0.0 ? d_.factor_max : d_.safety * std::pow(err, -alpha_) * std::pow(err_prev_, beta_);
+    // One exp/log pair instead of two pow calls: this runs every step.
+    double f = err == 0.0 ? d_.factor_max : d_.safety * std::exp(beta_ * std::log(err_prev_) - alpha_ * std::log(err));
     f = std::clamp(f, d_.factor_min, d_.factor_max);
     if (after_reject_) f = std::min(f, 1.0);
     // Hairer's floor: one exceptionally exact step must not license a huge

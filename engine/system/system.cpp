@@ -216,7 +216,10 @@ void System::check_finite() const {
   const std::size_t n = store_.size(), st = store_.stride();
   const double* arrays[2] = {store_.vec(Attr::Position), store_.vec(Attr::Velocity)};
   const std::size_t blocks = (n + kReduceBlock - 1) / kReduceBlock;
-  std::vector<std::size_t> first(blocks, std::numeric_limits<std::size_t>::max());
+  // One block needs no heap: small systems run this check every step.
+  std::size_t one = SIZE_MAX;
+  std::vector<std::size_t> many(blocks > 1 ? blocks : 0, SIZE_MAX);
+  std::span<std::size_t> first = blocks > 1 ? std::span<std::size_t>(many) : std::span<std::size_t>(&one, blocks);
   parallel_for(blocks, 1, [&](std::size_t b0, std::size_t b1) {
     for (std::size_t b = b0; b < b1; ++b)
       for (std::size_t i = b * kReduceBlock; i < std::min(n, (b + 1) * kReduceBlock) && first[b] == SIZE_MAX; ++i)

@@ -98,6 +98,8 @@ class System final : public Derivatives {
   std::span<const ColliderDesc> colliders() const { return colliders_; }
   std::size_t emitter_count() const { return emitters_.size(); }
   const Profile& profile() const { return profile_; }
+  // Phase and kernel timing (on by default; see Profile::set_enabled).
+  void set_profiling(bool on) { profile_.set_enabled(on); }
   const SystemDesc& desc() const { return desc_; }
 
  private:

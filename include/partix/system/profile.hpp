@@ -18,17 +18,24 @@ class Profile {
   void record(std::string_view name, double seconds);
   const std::vector<Entry>& entries() const { return entries_; }
   const Entry* find(std::string_view name) const;
+  // Timing costs two clock reads per phase and per kernel evaluation (~40%
+  // of a step for a one-body problem); hosts and benchmarks that do not
+  // read the profile switch it off.
+  void set_enabled(bool on) { enabled_ = on; }
+  bool enabled() const { return enabled_; }
 
  private:
+  bool enabled_ = true;
   std::vector<Entry> entries_;  // in first-recorded order: phases, then kernels
 };
 
 // Records the lifetime of the scope under a name.
 class ScopedTimer {
  public:
-  ScopedTimer(Profile& p, std::string_view name) : p_(p), name_(name), t0_(std::chrono::steady_clock::now()) {}
+  ScopedTimer(Profile& p, std::string_view name)
+      : p_(p), name_(name), t0_(p.enabled() ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{}) {}
   ~ScopedTimer() {
-    p_.record(name_, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count());
+    if (p_.enabled()) p_.record(name_, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count());
   }
   ScopedTimer(const ScopedTimer&) = delete;
   ScopedTimer& operator=(const ScopedTimer&) = delete;
