@@ -5,9 +5,14 @@
 // McLachlan & Razakarivony 2008). Symplectic truncation error stays bounded
 // and does not grow, so what grows in the plot is round-off (or a bias).
 //
-//   bench_energy_drift [--out energy_drift.csv] [--orbits 10000] [--steps-per-orbit 500]
+//   bench_energy_drift [--out energy_drift.csv] [--orbits 10000] [--steps-per-orbit 1000]
+//
+// yoshida4 runs at twice the steps per orbit (three evaluations each), so
+// that its truncation error (~1e-12) approaches the round-off it is meant
+// to show.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <numbers>
 #include <string>
@@ -18,7 +23,7 @@
 
 int main(int argc, char** argv) {
   std::string out = "energy_drift.csv";
-  long orbits = 10000, per_orbit = 500;
+  long orbits = 10000, per_orbit = 1000;
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::strcmp(argv[i], "--out") == 0) out = argv[++i];
     else if (std::strcmp(argv[i], "--orbits") == 0) orbits = std::atol(argv[++i]);
@@ -29,10 +34,12 @@ int main(int argc, char** argv) {
   if (!f) return 4;
   std::fputs("method,steps_per_orbit,step,time,orbits,rel_energy_error,max_rel_energy_error,brouwer_reference\n", f);
   const double period = 2.0 * std::numbers::pi;
-  for (const char* m : {"leapfrog", "yoshida4"}) {
-    auto sys = partix::build_system(partix::test::kepler_scene(m, period / per_orbit, 0.5));
+  for (const std::string m : {"leapfrog", "yoshida4"}) {
+    const long spo = m == "yoshida4" ? 2 * per_orbit : per_orbit;
+    auto sys = partix::build_system(partix::test::kepler_scene(m, period / static_cast<double>(spo), 0.5));
+    sys->set_profiling(false);
     const double e0 = sys->diagnostics().energy();
-    const long total = orbits * per_orbit;
+    const long total = orbits * spo;
     double next = 1.0, max_de = 0.0;
     for (long k = 1; k <= total; ++k) {
       sys->step();
@@ -41,10 +48,10 @@ int main(int argc, char** argv) {
       const double de = std::abs(sys->diagnostics().energy() / e0 - 1.0);
       max_de = std::max(max_de, de);
       // eps * sqrt(steps): the slope-1/2 line the round-off follows.
-      std::fprintf(f, "%s,%ld,%ld,%.9g,%.9g,%.6e,%.6e,%.6e\n", m, per_orbit, k, sys->time(), sys->time() / period, de,
+      std::fprintf(f, "%s,%ld,%ld,%.9g,%.9g,%.6e,%.6e,%.6e\n", m.c_str(), spo, k, sys->time(), sys->time() / period, de,
                    max_de, 2.2e-16 * std::sqrt(static_cast<double>(k)));
     }
-    std::fprintf(stderr, "%s: %ld orbits, final |dE/E| %.3g, max %.3g\n", m, orbits,
+    std::fprintf(stderr, "%s (%ld steps per orbit): %ld orbits, final |dE/E| %.3g, max %.3g\n", m.c_str(), spo, orbits,
                  std::abs(sys->diagnostics().energy() / e0 - 1.0), max_de);
   }
   std::fclose(f);

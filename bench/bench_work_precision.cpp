@@ -131,8 +131,10 @@ void sweep_fixed(std::FILE* f, const Problem& p, const std::string& method, cons
     }
     write_rows(f, p, method, "dt", h, pt, "partix");
     const double err = pt.errors.front();
-    // The round-off floor: halving h no longer reduces the error much.
-    if (cfg.tiny || err < 1e-15 || (k > 2 && err > 0.7 * prev) || pt.wall_min > cfg.cap_s) return;
+    // The round-off floor: the error is small and halving h no longer
+    // reduces it much (large errors that stall are pre-asymptotic, not a
+    // floor: keep halving until the time cap).
+    if (cfg.tiny || err < 1e-15 || (err < 1e-6 && err > 0.7 * prev) || pt.wall_min > cfg.cap_s) return;
     prev = err;
   }
 }

@@ -117,7 +117,8 @@ inline void odeint_peer(std::FILE* f, const Problem& p, bool tiny, double min_to
       const double h = p.T / (100.0 * std::ldexp(1.0, k));
       const Result r = run(m, h, p.T, y0, false);
       point(f, p, m, "dt", h, y0, tiny, min_total);
-      if (tiny || r.pos_error < 1e-15 || (k > 2 && r.pos_error > 0.7 * prev)) break;
+      if (tiny || r.pos_error < 1e-15 || (r.pos_error < 1e-6 && r.pos_error > 0.7 * prev)) break;
+      if (static_cast<double>(r.counts.evaluations) > 2e8) break;  // the partix sweep's time cap, in work
       prev = r.pos_error;
     }
   }

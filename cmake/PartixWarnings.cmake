@@ -10,5 +10,11 @@ if(PARTIX_NATIVE)
 endif()
 if(PARTIX_SANITIZE)
   target_compile_options(partix_flags INTERFACE -fsanitize=${PARTIX_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # GCC 12 with -fsanitize=address reports -Wmaybe-uninitialized in
+  # std::variant's move of a scene's force descriptions (false positives
+  # inside libstdc++; the Release build, which -Werror also covers, is clean).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(partix_flags INTERFACE -Wno-maybe-uninitialized)
+  endif()
   target_link_options(partix_flags INTERFACE -fsanitize=${PARTIX_SANITIZE})
 endif()

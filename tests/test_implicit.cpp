@@ -203,3 +203,34 @@ TEST(BackwardEuler, IndefiniteNewtonMatrixAndNonConvergenceAreErrors) {
 
 }  // namespace
 }  // namespace partix
+
+namespace partix {
+namespace {
+
+// Large enough (4900 particles, 14,700 components) that the vector
+// algebra, the CG dot products and the Jacobian products are split over
+// tasks: the bits must not depend on the thread count.
+TEST(IntegratorDeterminism, BackwardEulerAndDopri5SameBitsAcrossThreadCounts) {
+  for (const char* m : {"backward-euler", "dopri5"}) {
+    std::uint64_t hash[2] = {0, 0};
+    const int threads[2] = {1, 3};
+    for (int k = 0; k < 2; ++k) {
+      SceneDesc s;
+      s.system.dt = 1.0 / 240;
+      s.system.integrator = m;
+      s.system.threads = threads[k];
+      s.system.uniform_mass = 0.005;
+      s.generators.push_back(ClothDesc{.count = 70, .stiffness = 500, .shear_stiffness = 50, .bend_stiffness = 5,
+                                       .damping = 0.5});
+      s.forces.push_back(UniformFieldDesc{});
+      s.forces.push_back(DragDesc{.linear = 0.01, .quadratic = 0.001});
+      auto sys = build_system(s);
+      for (int n = 0; n < 3; ++n) sys->step();
+      hash[k] = test::state_hash(sys->store());
+    }
+    EXPECT_EQ(hash[0], hash[1]) << m;
+  }
+}
+
+}  // namespace
+}  // namespace partix

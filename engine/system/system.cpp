@@ -89,6 +89,7 @@ void System::integrate() {
   const double sum = time_ + r.dt_taken;
   time_comp_ += std::abs(time_) >= std::abs(r.dt_taken) ? (time_ - sum) + r.dt_taken : (r.dt_taken - sum) + time_;
   time_ = sum;
+  last_dt_ = r.dt_taken;
   desc_.dt = r.dt_next;
   check_finite();
 }
@@ -114,7 +115,8 @@ void System::cull() {
     for (std::size_t i = b; i < e; ++i) {
       if (by_age) {
         // Lifetime 0 (how placed, not emitted, particles start) means no limit.
-        age[i] += desc_.dt;
+        // The step taken, not the next proposal (adaptive methods differ).
+        age[i] += last_dt_;
         if (life[i] > 0.0 && age[i] >= life[i]) keep[i] = 0;
       }
       if (by_bounds)

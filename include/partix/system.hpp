@@ -125,6 +125,7 @@ class System final : public Derivatives {
   Profile profile_;
   double time_ = 0.0;
   double time_comp_ = 0.0;  // compensation term of the running time sum
+  double last_dt_ = 0.0;    // the step the integrator last took
   std::int64_t step_ = 0;
   bool a_valid_ = false;
   std::int64_t evaluations_ = 0;
