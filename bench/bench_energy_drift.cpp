@@ -10,6 +10,7 @@
 // yoshida4 runs at twice the steps per orbit (three evaluations each), so
 // that its truncation error (~1e-12) approaches the round-off it is meant
 // to show.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -40,13 +41,17 @@ int main(int argc, char** argv) {
     sys->set_profiling(false);
     const double e0 = sys->diagnostics().energy();
     const long total = orbits * spo;
+    // Sampled at whole orbits (the same orbital phase, pericentre), so the
+    // bounded periodic part of the truncation error mostly cancels and what
+    // remains is the secular part: drift and round-off.
     double next = 1.0, max_de = 0.0;
     for (long k = 1; k <= total; ++k) {
       sys->step();
-      if (k < next && k != total) continue;
-      next *= 1.1;  // ~24 samples per decade
+      max_de = std::max(max_de, k % 64 == 0 ? std::abs(sys->diagnostics().energy() / e0 - 1.0) : 0.0);
+      if (k % spo != 0 || (static_cast<double>(k / spo) < next && k != total)) continue;
+      next *= 1.05;  // ~47 samples per decade of orbits
       const double de = std::abs(sys->diagnostics().energy() / e0 - 1.0);
-      max_de = std::max(max_de, de);
+      max_de = std::max(max_de, de);  // (also sampled every 64 steps above)
       // eps * sqrt(steps): the slope-1/2 line the round-off follows.
       std::fprintf(f, "%s,%ld,%ld,%.9g,%.9g,%.6e,%.6e,%.6e\n", m.c_str(), spo, k, sys->time(), sys->time() / period, de,
                    max_de, 2.2e-16 * std::sqrt(static_cast<double>(k)));
