@@ -1,5 +1,6 @@
 #include <oneapi/tbb/global_control.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -46,6 +47,44 @@ void write_profile(const System& sys, const std::string& dir, bool print) {
   std::fclose(f);
 }
 
+// The integrator's work: one line on stderr and counters.csv, so adaptive
+// and implicit runs show what they cost (and how often a step was retried).
+void write_counters(const System& sys, const std::string& dir, bool print) {
+  const StepCounters c = sys.counters();
+  const std::string path = dir + "/counters.csv";
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error(path + ": cannot open for writing");
+  std::fputs("integrator,accepted,rejected,evaluations,jacobian_products,newton_iterations,cg_iterations,cg_unconverged\n", f);
+  std::fprintf(f, "%s,%lld,%lld,%lld,%lld,%lld,%lld,%lld\n", std::string(sys.integrator().name()).c_str(),
+               static_cast<long long>(c.accepted), static_cast<long long>(c.rejected),
+               static_cast<long long>(c.evaluations), static_cast<long long>(c.jacobian_products),
+               static_cast<long long>(c.newton_iterations), static_cast<long long>(c.cg_iterations),
+               static_cast<long long>(c.cg_unconverged));
+  std::fclose(f);
+  if (!print) return;
+  std::fprintf(stderr, "%s: %lld steps accepted, %lld rejected, %lld derivative evaluations",
+               std::string(sys.integrator().name()).c_str(), static_cast<long long>(c.accepted),
+               static_cast<long long>(c.rejected), static_cast<long long>(c.evaluations));
+  if (c.newton_iterations > 0)
+    std::fprintf(stderr, ", %lld Newton iterations, %lld CG iterations (%lld solves at the limit)",
+                 static_cast<long long>(c.newton_iterations), static_cast<long long>(c.cg_iterations),
+                 static_cast<long long>(c.cg_unconverged));
+  std::fputs("\n", stderr);
+}
+
+// A state can be finite while its energy is not (|v| > 1e154 overflows
+// v^2): stop with the diagnostic rather than write inf into the table.
+void check_diagnostics(const System& s, const Diagnostics& d) {
+  if (std::isfinite(d.kinetic) && std::isfinite(d.potential)) return;
+  const ParticleStore& st = s.store();
+  const double* v = st.vec(Attr::Velocity);
+  const std::size_t n = st.size(), str = st.stride();
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(st.mass(i) * (v[i] * v[i] + v[str + i] * v[str + i] + v[2 * str + i] * v[2 * str + i])))
+      throw NonFiniteError(s.step_index(), st.ids()[i], "kinetic energy");
+  throw NonFiniteError(s.step_index(), n ? st.ids()[0] : 0, "potential energy");
+}
+
 int run_scene(const RunOptions& o) {
   SceneDesc scene = load_scene(o.scene, o.sets);
   apply_cli_overrides(o, scene);
@@ -64,7 +103,11 @@ int run_scene(const RunOptions& o) {
   const std::int64_t total = scene.steps;
   sys->add_observer([&](System& s) {
     const std::int64_t k = s.step_index();
-    if (diag && (k % diag_every == 0 || k == total)) diag->write(s.diagnostics());
+    if (diag && (k % diag_every == 0 || k == total)) {
+      const Diagnostics d = s.diagnostics();
+      check_diagnostics(s, d);
+      diag->write(d);
+    }
     if ((snap_every > 0 && k % snap_every == 0) || total == 0) {
       s.ensure_accelerations();
       write_snapshot_csv(s, snapshot_name(dir, k));
@@ -83,9 +126,14 @@ int run_scene(const RunOptions& o) {
     std::fprintf(stderr, "error: %s (dt = %g, integrator %s); outputs up to the last good step are kept in %s\n",
                  e.what(), scene.system.dt, scene.system.integrator.c_str(), dir.c_str());
     return kExitNonFinite;
+  } catch (const SolverError& e) {
+    progress.finish(sys->step_index(), sys->time(), sys->store().size());
+    std::fprintf(stderr, "error: %s; outputs up to the last good step are kept in %s\n", e.what(), dir.c_str());
+    return kExitNonFinite;
   }
   progress.finish(sys->step_index(), sys->time(), sys->store().size());
   if (o.profile) write_profile(*sys, dir, !o.quiet);
+  write_counters(*sys, dir, !o.quiet);
   return 0;
 }
 

@@ -9,7 +9,8 @@
 
 namespace partix {
 
-System::System(const SystemDesc& desc) : desc_(desc), integrator_(make_integrator(desc.integrator)) {
+System::System(const SystemDesc& desc)
+    : desc_(desc), integrator_(make_integrator(desc.integrator, desc.integrator_options)) {
   if (!integrator_) throw std::invalid_argument("unknown integrator '" + desc.integrator + "'");
   store_.set_uniform_mass(desc.uniform_mass);
   store_.allocate(desc.attributes);
@@ -19,6 +20,9 @@ System::System(const SystemDesc& desc) : desc_(desc), integrator_(make_integrato
 System::~System() = default;
 
 void System::add_kernel(std::unique_ptr<ForceKernel> k) {
+  if (integrator_->needs_jacobian() && !k->has_jacobian())
+    throw SceneError("force kernel '" + std::string(k->name()) + "' cannot supply a Jacobian, which integrator '" +
+                     desc_.integrator + "' needs; choose an explicit, symplectic or adaptive integrator");
   store_.allocate(k->needs().attributes);
   kernels_.push_back(std::move(k));
   a_valid_ = false;
@@ -85,6 +89,7 @@ void System::integrate() {
   const double sum = time_ + r.dt_taken;
   time_comp_ += std::abs(time_) >= std::abs(r.dt_taken) ? (time_ - sum) + r.dt_taken : (r.dt_taken - sum) + time_;
   time_ = sum;
+  last_dt_ = r.dt_taken;
   desc_.dt = r.dt_next;
   check_finite();
 }
@@ -110,7 +115,8 @@ void System::cull() {
     for (std::size_t i = b; i < e; ++i) {
       if (by_age) {
         // Lifetime 0 (how placed, not emitted, particles start) means no limit.
-        age[i] += desc_.dt;
+        // The step taken, not the next proposal (adaptive methods differ).
+        age[i] += last_dt_;
         if (life[i] > 0.0 && age[i] >= life[i]) keep[i] = 0;
       }
       if (by_bounds)
@@ -141,6 +147,7 @@ void System::ensure_accelerations() {
 }
 
 void System::accelerations(const double* x, const double* v, double t, double* a) {
+  ++evaluations_;
   const std::size_t len = store_.vec_len();
   parallel_for(len, kElementGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) a[i] = 0.0;
@@ -159,13 +166,62 @@ void System::accelerations(const double* x, const double* v, double t, double* a
   });
 }
 
+void System::jacobian_product(const double* x, const double* v, double t, const double* ux, const double* uv,
+                              double* out) {
+  ++jacobian_products_;
+  const std::size_t len = store_.vec_len();
+  parallel_for(len, kElementGrain, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) out[i] = 0.0;
+  });
+  const ForceState s{store_, x, v, t};
+  for (const auto& k : kernels_) k->jacobian_product(s, ux, uv, out);
+  // Pinned particles' accelerations are held at zero, so are their rows.
+  filter_constrained(out);
+}
+
+std::string_view System::missing_jacobian() const {
+  for (const auto& k : kernels_)
+    if (!k->has_jacobian()) return k->name();
+  return {};
+}
+
+void System::masses(double* m) const {
+  const std::size_t n = store_.size(), st = store_.stride();
+  for (int c = 0; c < 3; ++c)
+    parallel_for(st, kElementGrain, [&](std::size_t b, std::size_t e) {
+      // Padding slots get mass 1, so dividing by it is harmless.
+      for (std::size_t i = b; i < e; ++i) m[c * st + i] = i < n ? store_.mass(i) : 1.0;
+    });
+}
+
+void System::filter_constrained(double* u) const {
+  if (!store_.has(Attr::Pinned)) return;
+  const std::uint8_t* pinned = store_.flags(Attr::Pinned);
+  const std::size_t st = store_.stride();
+  parallel_for(store_.size(), kElementGrain, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i)
+      if (pinned[i]) u[i] = u[st + i] = u[2 * st + i] = 0.0;
+  });
+}
+
+StepCounters System::counters() const {
+  StepCounters c = integrator_->counters();
+  c.accepted = step_;
+  c.evaluations = evaluations_;
+  c.jacobian_products = jacobian_products_;
+  return c;
+}
+
 void System::check_finite() const {
   // Lowest offending index wins, whatever the thread count, so the report is
   // deterministic.
   const std::size_t n = store_.size(), st = store_.stride();
   const double* arrays[2] = {store_.vec(Attr::Position), store_.vec(Attr::Velocity)};
   const std::size_t blocks = (n + kReduceBlock - 1) / kReduceBlock;
-  std::vector<std::size_t> first(blocks, std::numeric_limits<std::size_t>::max());
+  // One block needs no heap: small systems run this check every step.
+  std::size_t one = SIZE_MAX;
+  std::vector<std::size_t> many(blocks > 1 ? blocks : 0, SIZE_MAX);
+  std::span<std::size_t> first = blocks > 1 ? std::span<std::size_t>(many) : std::span<std::size_t>(&one, blocks);
   parallel_for(blocks, 1, [&](std::size_t b0, std::size_t b1) {
     for (std::size_t b = b0; b < b1; ++b)
       for (std::size_t i = b * kReduceBlock; i < std::min(n, (b + 1) * kReduceBlock) && first[b] == SIZE_MAX; ++i)
