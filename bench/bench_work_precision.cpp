@@ -174,7 +174,7 @@ int main(int argc, char** argv) {
   const std::vector<std::string> adaptive_methods = {"bs32", "dopri5", "doubling"};
   std::vector<Problem> problems = {oscillator_problem(),    kepler_problem(0.5, 1), kepler_problem(0.5, 10),
                                    kepler_problem(0.9, 1),  kepler_problem(0.9, 10), arenstorf_problem(),
-                                   stiff_chain_problem()};
+                                   stiff_chain_problem(),   plummer_problem()};
   const char* only = std::getenv("PARTIX_WP_ONLY");  // a problem-name prefix, to rerun one problem
   for (const Problem& p : problems) {
     if (only && p.name.rfind(only, 0) != 0) continue;

@@ -123,4 +123,24 @@ inline Problem stiff_chain_problem() {
   return p;
 }
 
+// A Plummer sphere of N = 1,000 under softened direct gravity (N-body
+// units, eps = 0.01) for one time unit: no analytic answer, so the measure
+// is the largest |dE/E| over the run.
+inline Problem plummer_problem() {
+  Problem p;
+  p.name = "plummer_n1000";
+  p.T = 1.0;
+  p.track_energy = true;
+  p.measures = {"max_energy_error"};
+  p.scene = [] {
+    SceneDesc s;
+    s.system.dt = 0.01;
+    s.forces.push_back(GravityDesc{.solver = GravitySolver::Direct, .softening = 0.01});
+    s.generators.push_back(PlummerDesc{.count = 1000});
+    return s;
+  };
+  p.errors = [](const System&, double max_de) { return std::vector<double>{max_de}; };
+  return p;
+}
+
 }  // namespace partix::bench
