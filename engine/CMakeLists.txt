@@ -13,8 +13,13 @@ add_library(partix
   scene/build.cpp
   scene/loader.cpp
   scene/toml_reader.cpp
+  spatial/kdtree.cpp
+  spatial/neighbors.cpp
+  spatial/uniform_grid.cpp
+  spatial/verlet_list.cpp
   system/collider.cpp
   system/emitter.cpp
+  system/neighbors_phase.cpp
   system/profile.cpp
   system/system.cpp
 )

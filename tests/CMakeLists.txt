@@ -11,6 +11,8 @@ add_executable(partix_tests
   test_scene_errors.cpp
   test_cli.cpp
   test_hello.cpp
+  test_neighbors.cpp
+  test_neighbors_system.cpp
 )
 target_link_libraries(partix_tests PRIVATE partix GTest::gtest_main partix_flags)
 target_compile_definitions(partix_tests PRIVATE

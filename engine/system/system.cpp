@@ -6,6 +6,7 @@
 
 #include "partix/core/error.hpp"
 #include "partix/core/parallel.hpp"
+#include "partix/spatial/neighbors.hpp"
 
 namespace partix {
 
@@ -22,6 +23,7 @@ void System::add_kernel(std::unique_ptr<ForceKernel> k) {
   store_.allocate(k->needs().attributes);
   kernels_.push_back(std::move(k));
   a_valid_ = false;
+  neighbors_planned_ = false;
 }
 
 void System::add_emitter(const EmitterDesc& e) {
@@ -68,9 +70,16 @@ void System::emit() {
 }
 
 void System::rebuild() {
-  // Spatial structures (grid, k-d tree, octree) are rebuilt here for the
-  // kernels that declare them; none of this build's kernels needs one.
+  // Neighbour search (grid or k-d tree) is rebuilt here when some kernel
+  // declares NeighborNeeds, and only when stale; the octree will join it.
   ScopedTimer t(profile_, "rebuild");
+  if (!neighbors_planned_) plan_neighbors();
+  if (!neighbors_) return;
+  wrap_periodic();
+  const std::int64_t every = desc_.neighbors.reorder_every;
+  const bool reorder = every > 0 && step_ % every == 0 && store_.size() > 1;
+  if (reorder) reorder_store();
+  neighbors_->update(positions(), reorder);
 }
 
 void System::integrate() {
@@ -132,6 +141,16 @@ void System::observe() {
   for (auto& f : observers_) f(*this);
 }
 
+const Neighbors* System::prepare_neighbors() {
+  in_arena([&] {
+    plan_neighbors();
+    if (!neighbors_) return;
+    wrap_periodic();
+    neighbors_->update(positions(), false);
+  });
+  return neighbors_.get();
+}
+
 void System::ensure_accelerations() {
   if (a_valid_) return;
   in_arena([&] {
@@ -145,7 +164,7 @@ void System::accelerations(const double* x, const double* v, double t, double* a
   parallel_for(len, kElementGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) a[i] = 0.0;
   });
-  const ForceState s{store_, x, v, t};
+  const ForceState s{store_, x, v, t, neighbors_.get()};
   for (const auto& k : kernels_) {
     ScopedTimer timer(profile_, k->name());
     k->accumulate(s, a);
@@ -204,7 +223,7 @@ Diagnostics System::diagnostics() const {
   d.kinetic = sums[0];
   d.momentum = {sums[1], sums[2], sums[3]};
   d.angular_momentum = {sums[4], sums[5], sums[6]};
-  const ForceState s{store_, x, v, time()};
+  const ForceState s{store_, x, v, time(), neighbors_.get()};
   for (const auto& k : kernels_)
     if (k->has_potential()) d.potential += k->potential(s);
   return d;

@@ -14,6 +14,7 @@
 #include "partix/core/particle_store.hpp"
 #include "partix/core/vec3.hpp"
 #include "partix/forces/force_kernel.hpp"
+#include "partix/spatial/neighbor_types.hpp"
 #include "partix/integrate/integrator.hpp"
 #include "partix/system/collider.hpp"
 #include "partix/system/emitter.hpp"
@@ -34,6 +35,7 @@ struct SystemDesc {
   AttrSet attributes;                 // attributes to allocate beyond what kernels declare
   CullDesc cull;
   int threads = 0;                    // 0: the caller's arena (or TBB's default)
+  NeighborDesc neighbors{};           // structure, reordering and skin of neighbour search
 };
 
 struct Diagnostics {
@@ -88,6 +90,11 @@ class System final : public Derivatives {
   std::size_t emitter_count() const { return emitters_.size(); }
   const Profile& profile() const { return profile_; }
   const SystemDesc& desc() const { return desc_; }
+  // Plans and builds neighbour search for the kernels added so far (the
+  // rebuild phase does this by itself); null when no kernel needs it.
+  // Throws std::invalid_argument when the scene's choice cannot serve them.
+  const Neighbors* prepare_neighbors();
+  const Neighbors* neighbors() const { return neighbors_.get(); }
 
  private:
   template <class F>
@@ -99,6 +106,10 @@ class System final : public Derivatives {
   void cull();
   void observe();
   void check_finite() const;
+  void plan_neighbors();
+  void wrap_periodic();
+  void reorder_store();
+  PointsView positions() const { return {store_.vec(Attr::Position), store_.stride(), store_.size()}; }
 
   SystemDesc desc_;
   ParticleStore store_;
@@ -116,6 +127,8 @@ class System final : public Derivatives {
   bool a_valid_ = false;
   std::uint64_t emitted_ = 0;
   std::uint64_t culled_ = 0;
+  std::unique_ptr<Neighbors> neighbors_;
+  bool neighbors_planned_ = false;
 };
 
 }  // namespace partix

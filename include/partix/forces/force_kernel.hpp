@@ -14,15 +14,19 @@
 
 #include "partix/core/attributes.hpp"
 #include "partix/core/particle_store.hpp"
+#include "partix/spatial/neighbor_types.hpp"
 
 namespace partix {
+
+class Neighbors;  // partix/spatial/neighbors.hpp
 
 // Spatial structures a kernel may ask the system to keep up to date.
 enum class Spatial : std::uint8_t { None, Grid, KdTree, Octree };
 
 struct KernelNeeds {
   AttrSet attributes;              // attributes read beyond position/velocity
-  Spatial spatial = Spatial::None; // structure to rebuild before integrating
+  Spatial spatial = Spatial::None; // structure to rebuild before integrating (Grid / KdTree: a preference under neighbors = "auto")
+  NeighborNeeds neighbors{};       // radius / k / periodic box of its neighbour queries
 };
 
 // A state of the system as a kernel reads it. x and v are full 3*stride
@@ -32,7 +36,11 @@ struct ForceState {
   const double* x;
   const double* v;
   double t;
+  // Built by the rebuild phase when some kernel declared NeighborNeeds;
+  // null otherwise. Query it with points() (this state's positions).
+  const Neighbors* neighbors = nullptr;
   std::size_t n() const { return store.size(); }
+  PointsView points() const { return {x, store.stride(), store.size()}; }
   std::size_t stride() const { return store.stride(); }
   double mass(std::size_t i) const { return store.mass(i); }
 };

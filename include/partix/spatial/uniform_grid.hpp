@@ -1,0 +1,143 @@
+#pragma once
+// Uniform grid (cell list): particles sorted by cell with a parallel stable
+// counting sort, queried by scanning the 27 cells around a point.
+//
+// Cells are numbered x fastest, so the three x-adjacent cells of each
+// (dy, dz) row are one contiguous run of the sorted index array: a query is
+// at most 9 runs (a few more where a periodic x axis wraps). Open axes
+// cover the bounding box of the points, recomputed at every build. When
+// that box would need more than max_cells cells (one particle 1e9 away from
+// the rest), the grid switches to hashed cells: cell coordinates hashed
+// into ~2n buckets, so memory stays O(n) whatever the spread; queries then
+// visit each of the 27 buckets separately (skipping repeats) and the exact
+// distance test discards the other cells that share a bucket.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "partix/spatial/neighbor_types.hpp"
+
+namespace partix {
+
+class UniformGrid {
+ public:
+  enum class Mode : std::uint8_t { Dense, Hashed };
+
+  // Sorts p into cells of side >= cell_min (> 0). Wrapped axes of box tile
+  // the box exactly; max_cells 0 means the default cap, max(2n, 4096).
+  void build(const PointsView& p, double cell_min, const PeriodicBox& box = {}, std::size_t max_cells = 0);
+
+  // Visits every j != i within r of particle i (r <= the build's cell_min),
+  // distances measured in p (the state asked for; the build's positions or
+  // ones moved by at most cell_min - r since).
+  template <class F>
+  void for_each_neighbor(const PointsView& p, std::size_t i, double r, F&& f) const {
+    const double q[3] = {p(i, 0), p(i, 1), p(i, 2)};
+    if (box_.any())
+      scan<true>(p, q, i, r * r, f);
+    else
+      scan<false>(p, q, i, r * r, f);
+  }
+
+  // Particle indices in cell order (the permutation that reorders a store).
+  std::span<const std::uint32_t> order() const { return index_; }
+  Mode mode() const { return mode_; }
+  std::string_view mode_name() const { return mode_ == Mode::Dense ? "dense cells" : "hashed cells"; }
+  // Dense: cells; hashed: buckets.
+  std::size_t cell_count() const { return start_.empty() ? 0 : start_.size() - 1; }
+  std::array<std::int64_t, 3> dims() const { return dims_; }
+  double cell_side(int c) const { return side_[c]; }
+  std::size_t size() const { return index_.size(); }
+  // Bytes held (sorted indices, keys, cell starts, sort histograms).
+  std::size_t bytes() const;
+
+ private:
+  std::int64_t coord(double x, int c) const;
+  std::uint32_t key(std::int64_t ix, std::int64_t iy, std::int64_t iz) const;
+  // Cells of one axis around cell c: up to 3, each once.
+  int axis_cells(int axis, std::int64_t c, std::int64_t out[3]) const;
+  void counting_sort(const PointsView& p);
+
+  template <bool Wrap, class F>
+  void visit_range(const PointsView& p, const double q[3], std::size_t skip, double r2, std::uint32_t b,
+                   std::uint32_t e, F& f) const {
+    for (std::uint32_t k = b; k < e; ++k) {
+      const std::uint32_t j = index_[k];
+      double dx = p(j, 0) - q[0], dy = p(j, 1) - q[1], dz = p(j, 2) - q[2];
+      if constexpr (Wrap) {
+        if (box_.wrap[0]) dx = min_image(dx, box_len_[0], inv_len_[0]);
+        if (box_.wrap[1]) dy = min_image(dy, box_len_[1], inv_len_[1]);
+        if (box_.wrap[2]) dz = min_image(dz, box_len_[2], inv_len_[2]);
+      }
+      const double d2 = (dx * dx + dy * dy) + dz * dz;
+      if (d2 <= r2 && j != skip) f(j, dx, dy, dz, d2);
+    }
+  }
+
+  template <bool Wrap, class F>
+  void scan(const PointsView& p, const double q[3], std::size_t skip, double r2, F& f) const {
+    if (index_.empty()) return;
+    const std::int64_t c[3] = {coord(q[0], 0), coord(q[1], 1), coord(q[2], 2)};
+    std::int64_t ys[3], zs[3], xs[3];
+    const int ny = axis_cells(1, c[1], ys), nz = axis_cells(2, c[2], zs);
+    if (mode_ == Mode::Hashed) {
+      const int nx = axis_cells(0, c[0], xs);
+      std::uint32_t seen[27];
+      int nseen = 0;
+      for (int a = 0; a < nz; ++a)
+        for (int b = 0; b < ny; ++b)
+          for (int d = 0; d < nx; ++d) {
+            const std::uint32_t h = key(xs[d], ys[b], zs[a]);
+            bool repeat = false;
+            for (int s = 0; s < nseen; ++s) repeat |= seen[s] == h;
+            if (repeat) continue;
+            seen[nseen++] = h;
+            visit_range<Wrap>(p, q, skip, r2, start_[h], start_[h + 1], f);
+          }
+      return;
+    }
+    // Dense: the x cells of a row as contiguous runs [x0, x1].
+    std::int64_t runs[2][2];
+    int nruns = 1;
+    const std::int64_t nxc = dims_[0], cx = c[0];
+    if (box_.wrap[0] && nxc >= 3 && (cx == 0 || cx == nxc - 1)) {
+      nruns = 2;
+      runs[0][0] = cx == 0 ? nxc - 1 : nxc - 2;
+      runs[0][1] = nxc - 1;
+      runs[1][0] = 0;
+      runs[1][1] = cx == 0 ? 1 : 0;
+    } else if (box_.wrap[0] && nxc < 3) {
+      runs[0][0] = 0;
+      runs[0][1] = nxc - 1;
+    } else {
+      runs[0][0] = cx > 0 ? cx - 1 : 0;
+      runs[0][1] = cx + 1 < nxc ? cx + 1 : nxc - 1;
+    }
+    for (int a = 0; a < nz; ++a)
+      for (int b = 0; b < ny; ++b) {
+        const std::int64_t row = nxc * (ys[b] + dims_[1] * zs[a]);
+        for (int s = 0; s < nruns; ++s)
+          visit_range<Wrap>(p, q, skip, r2, start_[static_cast<std::size_t>(row + runs[s][0])],
+                            start_[static_cast<std::size_t>(row + runs[s][1] + 1)], f);
+      }
+  }
+
+  Mode mode_ = Mode::Dense;
+  PeriodicBox box_{};
+  std::array<double, 3> lo_{};        // origin of cell 0 on each axis
+  std::array<double, 3> side_{};      // cell side, >= the build's cell_min
+  std::array<double, 3> inv_side_{};
+  std::array<std::int64_t, 3> dims_{};  // cells per axis (dense; wrapped axes in both modes)
+  std::array<double, 3> box_len_{};
+  std::array<double, 3> inv_len_{};
+  std::uint32_t hash_mask_ = 0;
+  std::vector<std::uint32_t> start_{};  // first sorted slot of each cell, plus the end
+  std::vector<std::uint32_t> index_{};  // particle indices in cell order
+  std::vector<std::uint32_t> key_{};    // cell (bucket) of each particle, scratch of the sort
+  std::vector<std::uint32_t> hist_{};   // per-chunk cell counts, scratch of the sort
+};
+
+}  // namespace partix
