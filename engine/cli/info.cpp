@@ -2,8 +2,19 @@
 
 #include "commands.hpp"
 #include "partix/partix.hpp"
+#include "partix/spatial/neighbors.hpp"
 
 namespace partix::cli {
+namespace {
+
+void print_spatial(const System& sys) {
+  if (const Neighbors* nb = sys.neighbors())
+    std::printf("spatial     %s\n", nb->describe().c_str());
+  else
+    std::printf("spatial     none (no kernel of this scene needs neighbour search or an octree)\n");
+}
+
+}  // namespace
 
 int info(const std::string& path, const std::vector<std::string>& sets) {
   try {
@@ -19,7 +30,7 @@ int info(const std::string& path, const std::vector<std::string>& sets) {
     for (const auto& k : sys->kernels()) std::printf(" %s", std::string(k->name()).c_str());
     std::printf("%s\n", sys->kernels().empty() ? " none" : "");
     std::printf("colliders   %zu\n", sys->colliders().size());
-    std::printf("spatial     none (no kernel of this scene needs a grid, k-d tree or octree)\n");
+    print_spatial(*sys);
     std::printf("attributes\n");
     for (int k = 0; k < kAttrCount; ++k) {
       const Attr a = static_cast<Attr>(k);
@@ -30,7 +41,9 @@ int info(const std::string& path, const std::vector<std::string>& sets) {
                   i.components * i.bytes_per_component);
     }
     if (!st.has(Attr::Mass)) std::printf("  mass          uniform, one scalar (%g), no array\n", st.uniform_mass());
-    std::printf("bytes       %zu per particle (store only)\n", st.bytes_per_particle());
+    std::printf("bytes       %zu per particle in the store\n", st.bytes_per_particle());
+    if (const Neighbors* nb = sys->neighbors())
+      std::printf("            %.1f per particle in neighbour search\n", nb->bytes_per_particle());
     return 0;
   } catch (const SceneError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

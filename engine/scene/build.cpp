@@ -1,4 +1,5 @@
 #include <cmath>
+#include <stdexcept>
 
 #include "partix/core/error.hpp"
 #include "partix/forces/springs.hpp"
@@ -46,6 +47,16 @@ void place_orbit(const OrbitDesc& d, Placer& p) {
 }
 
 bool differs(std::optional<double> m, double uniform) { return m && *m != uniform; }
+
+// Plans (and builds once) neighbour search now, so a choice that cannot
+// serve the scene's kernels is a scene error before any step runs.
+void prepare_neighbors(System& sys) {
+  try {
+    sys.prepare_neighbors();
+  } catch (const std::invalid_argument& e) {
+    throw SceneError(std::string("simulation.neighbors: ") + e.what());
+  }
+}
 
 }  // namespace
 
@@ -113,6 +124,7 @@ std::unique_ptr<System> build_system(const SceneDesc& s) {
   }
   for (const ColliderDesc& c : s.colliders) sys->add_collider(c);
   for (const EmitterDesc& e : s.emitters) sys->add_emitter(e);
+  prepare_neighbors(*sys);
   return sys;
 }
 

@@ -20,6 +20,18 @@ using detail::TableReader;
 constexpr Range kUnitOpen{0.0, 1.0, false, true};
 constexpr std::int64_t kMaxCount = 2'000'000'000;
 
+// Neighbour-search keys of [simulation] (issue 3): the structure, how often
+// the store is put in cell order, the skin and the cached list.
+void read_neighbor_keys(TableReader& r, SceneDesc& s) {
+  NeighborDesc& n = s.system.neighbors;
+  const std::string m = r.choice("neighbors", std::string(method_name(n.method)), {"grid", "kdtree", "auto"});
+  n.method = m == "grid" ? NeighborMethod::Grid : m == "kdtree" ? NeighborMethod::KdTree : NeighborMethod::Auto;
+  n.reorder_every = r.integer("reorder_every", n.reorder_every, 0, INT64_MAX);
+  n.skin = r.number("neighbor_skin", n.skin, kNonNegative);
+  n.verlet_list = r.boolean("verlet_list", n.verlet_list);
+  if (n.verlet_list && !(n.skin > 0.0)) r.fail("verlet_list", "a Verlet list needs neighbor_skin > 0");
+}
+
 void read_simulation(TableReader r, SceneDesc& s) {
   std::vector<std::string_view> names(integrator_names().begin(), integrator_names().end());
   s.system.dt = r.number("dt", s.system.dt, kPositive);
@@ -27,6 +39,7 @@ void read_simulation(TableReader r, SceneDesc& s) {
   s.system.integrator = r.choice("integrator", s.system.integrator, names);
   s.system.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, INT64_MAX));
   s.system.threads = static_cast<int>(r.integer("threads", 0, 0, 4096));
+  read_neighbor_keys(r, s);
   r.finish();
 }
 
