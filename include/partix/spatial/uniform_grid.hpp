@@ -11,7 +11,9 @@
 // into ~2n buckets, so memory stays O(n) whatever the spread; queries then
 // visit each of the 27 buckets separately (skipping repeats) and the exact
 // distance test discards the other cells that share a bucket.
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -61,19 +63,38 @@ class UniformGrid {
   int axis_cells(int axis, std::int64_t c, std::int64_t out[3]) const;
   void counting_sort(const PointsView& p);
 
+  // Two passes over each batch of a run: displacements and squared
+  // distances first (a branch-free loop the compiler vectorises, gathers
+  // included), then the visitor for the hits. About one candidate in six is
+  // a neighbour, so keeping the unpredictable branch out of the arithmetic
+  // pays for the small buffers.
   template <bool Wrap, class F>
   void visit_range(const PointsView& p, const double q[3], std::size_t skip, double r2, std::uint32_t b,
                    std::uint32_t e, F& f) const {
-    for (std::uint32_t k = b; k < e; ++k) {
-      const std::uint32_t j = index_[k];
-      double dx = p(j, 0) - q[0], dy = p(j, 1) - q[1], dz = p(j, 2) - q[2];
-      if constexpr (Wrap) {
-        if (box_.wrap[0]) dx = min_image(dx, box_len_[0], inv_len_[0]);
-        if (box_.wrap[1]) dy = min_image(dy, box_len_[1], inv_len_[1]);
-        if (box_.wrap[2]) dz = min_image(dz, box_len_[2], inv_len_[2]);
+    constexpr std::uint32_t kBatch = 32;
+    alignas(64) double bx[kBatch], by[kBatch], bz[kBatch], bd[kBatch];
+    const double* px = p.x;
+    const double* py = p.x + p.stride;
+    const double* pz = p.x + 2 * p.stride;
+    for (std::uint32_t k0 = b; k0 < e; k0 += kBatch) {
+      const std::uint32_t m = std::min(kBatch, e - k0);
+      const std::uint32_t* idx = index_.data() + k0;
+      for (std::uint32_t t = 0; t < m; ++t) {
+        const std::uint32_t j = idx[t];
+        double dx = px[j] - q[0], dy = py[j] - q[1], dz = pz[j] - q[2];
+        if constexpr (Wrap) {
+          // Multiplying by 0 on open axes keeps this loop branch-free.
+          dx -= box_len_[0] * std::nearbyint(dx * inv_len_[0]);
+          dy -= box_len_[1] * std::nearbyint(dy * inv_len_[1]);
+          dz -= box_len_[2] * std::nearbyint(dz * inv_len_[2]);
+        }
+        bx[t] = dx;
+        by[t] = dy;
+        bz[t] = dz;
+        bd[t] = (dx * dx + dy * dy) + dz * dz;
       }
-      const double d2 = (dx * dx + dy * dy) + dz * dz;
-      if (d2 <= r2 && j != skip) f(j, dx, dy, dz, d2);
+      for (std::uint32_t t = 0; t < m; ++t)
+        if (bd[t] <= r2 && idx[t] != skip) f(idx[t], bx[t], by[t], bz[t], bd[t]);
     }
   }
 
