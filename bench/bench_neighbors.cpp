@@ -166,7 +166,12 @@ int main(int argc, char** argv) {
   for (const auto& [method, fn] : methods) {
     const std::string name = method + (m++ < 6 ? "/uniform" : "/plummer");
     auto* b = benchmark::RegisterBenchmark(name.c_str(), fn);
-    b->ArgNames({"N", "k", "threads"})->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(partix::bench::tiny() ? 1 : 2);
+    b->ArgNames({"N", "k", "threads"})->UseManualTime()->Unit(benchmark::kMillisecond);
+    // Half a second of runs: one iteration at N = 1e6 (seconds each), a few at 1e5.
+    if (partix::bench::tiny())
+      b->Iterations(1);
+    else
+      b->MinTime(0.5);
     for (long n : partix::bench::sizes({100'000, 1'000'000}))
       for (long k : {30L, 100L})
         for (long t : partix::bench::thread_counts())

@@ -101,6 +101,29 @@ TEST(NeighborsInSystem, ReorderKeepsIdsAndFindsTheSameNeighbours) {
   }
 }
 
+TEST(NeighborsInSystem, CullingRebuildsBeforeKernelsRunAgain) {
+  const test::Points pts = test::uniform_cube(3000, 24);
+  const double r = test::radius_for_mean(3000, 20);
+  SystemDesc desc;
+  desc.dt = 1e-9;
+  desc.cull.bounds_min = Vec3{0.0, 0.0, 0.0};
+  desc.cull.bounds_max = Vec3{0.5, 1.0, 1.0};  // removes about half
+  SoftRepulsion* k = nullptr;
+  auto sys = make_system(pts, desc, &k, r);
+  sys->step();
+  ASSERT_LT(sys->store().size(), 2000u);
+  // Evaluating the kernels now (as a snapshot does) must see the survivors only.
+  sys->ensure_accelerations();
+  EXPECT_EQ(k->last_counts_.size(), sys->store().size());
+  const ParticleStore& st = sys->store();
+  const PointsView v{st.vec(Attr::Position), st.stride(), st.size()};
+  for (std::size_t i = 0; i < st.size(); ++i) {
+    std::uint32_t c = 0;
+    brute_force_radius(v, i, r, {}, [&](auto...) { ++c; });
+    ASSERT_EQ(k->last_counts_.at(st.ids()[i]), c) << "id " << st.ids()[i];
+  }
+}
+
 TEST(NeighborsInSystem, OnlyBuiltWhenAKernelNeedsIt) {
   auto sys = build_system(test::kepler_scene("leapfrog", 1e-3, 0.1));
   sys->step();

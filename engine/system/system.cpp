@@ -134,6 +134,9 @@ void System::cull() {
   if (old_index.size() == n) return;
   culled_ += store_.compact(keep);
   for (auto& k : kernels_) k->on_reindex(old_index, n);
+  // The structure's indices name removed particles now; observers and
+  // snapshots may still evaluate kernels before the next rebuild.
+  if (neighbors_) neighbors_->update(positions(), true);
 }
 
 void System::observe() {

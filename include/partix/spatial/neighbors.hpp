@@ -58,6 +58,7 @@ class Neighbors {
       kdtree_->for_each_neighbor(s, i, r, f);
   }
 
+  // Only where some kernel declared k > 0 (the k-d tree is then built).
   template <class F>
   void for_each_nearest(const PointsView& s, std::size_t i, int k, F&& f) const {
     kdtree_->for_each_nearest(s, i, k, f);

@@ -64,37 +64,61 @@ class UniformGrid {
   void counting_sort(const PointsView& p);
 
   // Two passes over each batch of a run: displacements and squared
-  // distances first (a branch-free loop the compiler vectorises, gathers
-  // included), then the visitor for the hits. About one candidate in six is
-  // a neighbour, so keeping the unpredictable branch out of the arithmetic
-  // pays for the small buffers.
+  // distances first (a branch-free loop the compiler vectorises), then the
+  // visitor for the hits. About one candidate in six is a neighbour, so
+  // keeping that unpredictable branch out of the arithmetic pays for the
+  // small buffers. A batch whose indices form one contiguous range (a store
+  // in cell order, as reordering keeps it) is read with plain loads instead
+  // of gathers, visiting the same set of j in index order.
   template <bool Wrap, class F>
   void visit_range(const PointsView& p, const double q[3], std::size_t skip, double r2, std::uint32_t b,
                    std::uint32_t e, F& f) const {
     constexpr std::uint32_t kBatch = 32;
     alignas(64) double bx[kBatch], by[kBatch], bz[kBatch], bd[kBatch];
+    alignas(64) std::uint32_t bj[kBatch];
     const double* px = p.x;
     const double* py = p.x + p.stride;
     const double* pz = p.x + 2 * p.stride;
     for (std::uint32_t k0 = b; k0 < e; k0 += kBatch) {
       const std::uint32_t m = std::min(kBatch, e - k0);
       const std::uint32_t* idx = index_.data() + k0;
-      for (std::uint32_t t = 0; t < m; ++t) {
-        const std::uint32_t j = idx[t];
-        double dx = px[j] - q[0], dy = py[j] - q[1], dz = pz[j] - q[2];
-        if constexpr (Wrap) {
-          // Multiplying by 0 on open axes keeps this loop branch-free.
-          dx -= box_len_[0] * std::nearbyint(dx * inv_len_[0]);
-          dy -= box_len_[1] * std::nearbyint(dy * inv_len_[1]);
-          dz -= box_len_[2] * std::nearbyint(dz * inv_len_[2]);
-        }
-        bx[t] = dx;
-        by[t] = dy;
-        bz[t] = dz;
-        bd[t] = (dx * dx + dy * dy) + dz * dz;
+      std::uint32_t lo = idx[0], hi = idx[0];
+      for (std::uint32_t t = 1; t < m; ++t) {
+        lo = std::min(lo, idx[t]);
+        hi = std::max(hi, idx[t]);
       }
+      // Distinct indices spanning exactly m values are the range [lo, hi].
+      if (hi - lo == m - 1)
+        distances<Wrap>(px + lo, py + lo, pz + lo, lo, q, m, [](std::uint32_t t) { return t; }, bj, bx, by, bz, bd);
+      else
+        distances<Wrap>(px, py, pz, 0, q, m, [idx](std::uint32_t t) { return idx[t]; }, bj, bx, by, bz, bd);
       for (std::uint32_t t = 0; t < m; ++t)
-        if (bd[t] <= r2 && idx[t] != skip) f(idx[t], bx[t], by[t], bz[t], bd[t]);
+        if (bd[t] <= r2 && bj[t] != skip) f(bj[t], bx[t], by[t], bz[t], bd[t]);
+    }
+  }
+
+  // Candidate t is particle base + at(t), read at px[at(t)] (px offset by base).
+  template <bool Wrap, class At>
+  void distances(const double* px, const double* py, const double* pz, std::uint32_t base, const double q[3],
+                 std::uint32_t m, At at, std::uint32_t* bj, double* bx, double* by, double* bz, double* bd) const {
+    // Locals, so the compiler knows the buffer stores cannot change them.
+    const double qx = q[0], qy = q[1], qz = q[2];
+    const double lx = box_len_[0], ly = box_len_[1], lz = box_len_[2];
+    const double ix = inv_len_[0], iy = inv_len_[1], iz = inv_len_[2];
+    for (std::uint32_t t = 0; t < m; ++t) {
+      const std::uint32_t o = at(t);
+      double dx = px[o] - qx, dy = py[o] - qy, dz = pz[o] - qz;
+      if constexpr (Wrap) {
+        // Multiplying by 0 on open axes keeps this loop branch-free.
+        dx -= lx * std::nearbyint(dx * ix);
+        dy -= ly * std::nearbyint(dy * iy);
+        dz -= lz * std::nearbyint(dz * iz);
+      }
+      bj[t] = base + o;
+      bx[t] = dx;
+      by[t] = dy;
+      bz[t] = dz;
+      bd[t] = (dx * dx + dy * dy) + dz * dz;
     }
   }
 
