@@ -48,7 +48,8 @@ std::int64_t UniformGrid::coord(double x, int c) const {
 std::uint32_t UniformGrid::key(std::int64_t ix, std::int64_t iy, std::int64_t iz) const {
   if (mode_ == Mode::Dense) return static_cast<std::uint32_t>(ix + dims_[0] * (iy + dims_[1] * iz));
   const auto u = [](std::int64_t v) { return static_cast<std::uint64_t>(v); };
-  return static_cast<std::uint32_t>(splitmix64(u(ix) ^ splitmix64(u(iy) ^ splitmix64(u(iz)))) & hash_mask_);
+  // Row hashed, x added: neighbouring cells of a row land in consecutive buckets.
+  return static_cast<std::uint32_t>((u(ix) + splitmix64(u(iy) ^ splitmix64(u(iz)))) & hash_mask_);
 }
 
 int UniformGrid::axis_cells(int axis, std::int64_t c, std::int64_t out[3]) const {

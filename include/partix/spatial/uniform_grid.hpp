@@ -7,10 +7,12 @@
 // at most 9 runs (a few more where a periodic x axis wraps). Open axes
 // cover the bounding box of the points, recomputed at every build. When
 // that box would need more than max_cells cells (one particle 1e9 away from
-// the rest), the grid switches to hashed cells: cell coordinates hashed
-// into ~2n buckets, so memory stays O(n) whatever the spread; queries then
-// visit each of the 27 buckets separately (skipping repeats) and the exact
-// distance test discards the other cells that share a bucket.
+// the rest), the grid switches to hashed cells: each row (iy, iz) of cells
+// hashed to a bucket and its cells following it (ix consecutive), in ~2n
+// buckets, so memory stays O(n) whatever the spread and the x cells of a
+// row stay one contiguous run; queries merge their buckets into runs, each
+// visited once, and the exact distance test discards the other cells that
+// share a bucket.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -129,19 +131,22 @@ class UniformGrid {
     std::int64_t ys[3], zs[3], xs[3];
     const int ny = axis_cells(1, c[1], ys), nz = axis_cells(2, c[2], zs);
     if (mode_ == Mode::Hashed) {
+      // Each row (iy, iz) hashes to a random bucket and its x cells follow
+      // it, so after sorting the (up to 27) buckets the consecutive ones
+      // merge into contiguous runs, each visited once.
       const int nx = axis_cells(0, c[0], xs);
-      std::uint32_t seen[27];
-      int nseen = 0;
+      std::uint32_t h[27];
+      int m = 0;
       for (int a = 0; a < nz; ++a)
         for (int b = 0; b < ny; ++b)
-          for (int d = 0; d < nx; ++d) {
-            const std::uint32_t h = key(xs[d], ys[b], zs[a]);
-            bool repeat = false;
-            for (int s = 0; s < nseen; ++s) repeat |= seen[s] == h;
-            if (repeat) continue;
-            seen[nseen++] = h;
-            visit_range<Wrap>(p, q, skip, r2, start_[h], start_[h + 1], f);
-          }
+          for (int d = 0; d < nx; ++d) h[m++] = key(xs[d], ys[b], zs[a]);
+      std::sort(h, h + m);
+      for (int a = 0; a < m;) {
+        int e = a;
+        while (e + 1 < m && h[e + 1] <= h[e] + 1) ++e;
+        visit_range<Wrap>(p, q, skip, r2, start_[h[a]], start_[h[e] + 1], f);
+        a = e + 1;
+      }
       return;
     }
     // Dense: the x cells of a row as contiguous runs [x0, x1].
