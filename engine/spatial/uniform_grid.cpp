@@ -18,7 +18,7 @@ namespace {
 // lose a pair at exactly r.
 constexpr double kSideMargin = 1.0 + 1e-9;
 // Particles per counting-sort chunk: each chunk keeps a histogram of every
-// cell, so chunks are few (about two per thread) and large.
+// cell, so chunks are few (one per thread) and large.
 constexpr std::size_t kSortChunk = 16384;
 constexpr std::size_t kMaxSortChunks = 16;
 // Cell-wise passes of the sort touch ~chunks counters per cell (a few ns):
@@ -102,7 +102,9 @@ void UniformGrid::build(const PointsView& p, double cell_min, const PeriodicBox&
   const std::size_t cap = max_cells ? max_cells : std::max<std::size_t>(2 * n, 4096);
   if (total > static_cast<double>(cap)) {
     mode_ = Mode::Hashed;
-    const std::size_t buckets = next_pow2(std::max<std::size_t>(2 * n, 64));
+    // At most one bucket per particle on average suffices: occupied cells
+    // are fewer than particles, and the histograms scale with buckets.
+    const std::size_t buckets = next_pow2(std::max<std::size_t>(n, 64));
     hash_mask_ = static_cast<std::uint32_t>(buckets - 1);
     start_.assign(buckets + 1, 0);
   } else {
@@ -122,7 +124,7 @@ void UniformGrid::counting_sort(const PointsView& p) {
   // A stable sort has one possible result, so the chunk count may follow
   // the thread count without changing a single bit of the output.
   const std::size_t threads = static_cast<std::size_t>(oneapi::tbb::this_task_arena::max_concurrency());
-  const std::size_t chunks = std::clamp<std::size_t>(std::min(n / kSortChunk, 2 * threads), 1, kMaxSortChunks);
+  const std::size_t chunks = std::clamp<std::size_t>(std::min(n / kSortChunk, threads), 1, kMaxSortChunks);
   const std::size_t chunk_len = (n + chunks - 1) / chunks;
   hist_.assign(chunks * cells, 0);
   parallel_for(chunks, 1, [&](std::size_t c0, std::size_t c1) {

@@ -8,7 +8,7 @@
 // cover the bounding box of the points, recomputed at every build. When
 // that box would need more than max_cells cells (one particle 1e9 away from
 // the rest), the grid switches to hashed cells: each row (iy, iz) of cells
-// hashed to a bucket and its cells following it (ix consecutive), in ~2n
+// hashed to a bucket and its cells following it (ix consecutive), in n to 2n
 // buckets, so memory stays O(n) whatever the spread and the x cells of a
 // row stay one contiguous run; queries merge their buckets into runs, each
 // visited once, and the exact distance test discards the other cells that
