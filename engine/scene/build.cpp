@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "partix/core/error.hpp"
 #include "partix/forces/springs.hpp"
@@ -112,6 +113,16 @@ void place_set(const ParticleSet& set, Placer& p) {
   if (st.has(Attr::Radius)) std::fill_n(st.scalar(Attr::Radius) + first, set.size(), p.uniform_radius);
 }
 
+// Plans (and builds once) neighbour search now, so a choice that cannot
+// serve the scene's kernels is a scene error before any step runs.
+void prepare_neighbors(System& sys) {
+  try {
+    sys.prepare_neighbors();
+  } catch (const std::invalid_argument& e) {
+    throw SceneError(std::string("simulation.neighbors: ") + e.what());
+  }
+}
+
 }  // namespace
 
 AttrSet scene_attributes(const SceneDesc& s) {
@@ -182,6 +193,7 @@ std::unique_ptr<System> build_system(const SceneDesc& s) {
   }
   for (const ColliderDesc& c : s.colliders) sys->add_collider(c);
   for (const EmitterDesc& e : s.emitters) sys->add_emitter(e);
+  prepare_neighbors(*sys);
   return sys;
 }
 
