@@ -3,7 +3,9 @@ add_library(partix
   core/parallel.cpp
   core/particle_store.cpp
   forces/central_attractor.cpp
+  forces/boids.cpp
   forces/drag.cpp
+  forces/flock_measures.cpp
   forces/springs.cpp
   forces/uniform_field.cpp
   integrate/explicit.cpp

@@ -11,6 +11,7 @@ add_executable(partix_tests
   test_scene_errors.cpp
   test_cli.cpp
   test_hello.cpp
+  test_boids.cpp
   test_neighbors.cpp
   test_neighbors_system.cpp
 )
@@ -19,6 +20,10 @@ target_compile_definitions(partix_tests PRIVATE
   PARTIX_EXE="$<TARGET_FILE:partix_cli>"
   PARTIX_SCENES="${PROJECT_SOURCE_DIR}/scenes")
 add_dependencies(partix_tests partix_cli)
+if(PARTIX_SANITIZE)
+  # Sanitizers slow the long physics tests tenfold: they run at reduced size.
+  target_compile_definitions(partix_tests PRIVATE PARTIX_SANITIZED=1)
+endif()
 # Discovery when ctest runs, not at build time: the sanitizer build stays a
 # plain build step.
 gtest_discover_tests(partix_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)

@@ -15,7 +15,6 @@ void append_number(std::string& out, double v) {
 DiagnosticsWriter::DiagnosticsWriter(const std::string& path) : path_(path) {
   f_ = std::fopen(path.c_str(), "w");
   if (!f_) throw std::runtime_error(path + ": cannot open for writing");
-  std::fputs("step,time,n,kinetic,potential,energy,px,py,pz,lx,ly,lz\n", f_);
 }
 
 DiagnosticsWriter::~DiagnosticsWriter() {
@@ -23,6 +22,13 @@ DiagnosticsWriter::~DiagnosticsWriter() {
 }
 
 void DiagnosticsWriter::write(const Diagnostics& d) {
+  // The header waits for the first row: kernels' measures add columns.
+  if (!header_written_) {
+    std::string header = "step,time,n,kinetic,potential,energy,px,py,pz,lx,ly,lz";
+    for (const auto& [name, value] : d.extra) header += "," + name;
+    std::fputs((header + "\n").c_str(), f_);
+    header_written_ = true;
+  }
   std::string line = std::to_string(d.step);
   const double values[] = {d.time,
                            static_cast<double>(d.n),
@@ -36,6 +42,10 @@ void DiagnosticsWriter::write(const Diagnostics& d) {
                            d.angular_momentum.y,
                            d.angular_momentum.z};
   for (double v : values) {
+    line += ',';
+    append_number(line, v);
+  }
+  for (const auto& [name, v] : d.extra) {
     line += ',';
     append_number(line, v);
   }

@@ -2,6 +2,8 @@
 #include <stdexcept>
 
 #include "partix/core/error.hpp"
+#include "partix/core/parallel.hpp"
+#include "partix/core/rng.hpp"
 #include "partix/forces/springs.hpp"
 #include "partix/scene/scene_desc.hpp"
 
@@ -39,6 +41,26 @@ void place_rope(const RopeDesc& d, Placer& p, std::vector<Spring>& springs) {
   }
 }
 
+void place_uniform_box(const UniformBoxDesc& d, ParticleStore& st, std::uint64_t seed, std::uint64_t stream) {
+  const auto n = static_cast<std::size_t>(d.count);
+  const std::size_t first = st.add(n);
+  double* x = st.vec(Attr::Position);
+  double* v = st.vec(Attr::Velocity);
+  const std::size_t sd = st.stride();
+  parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k) {
+      CounterRng rng(seed, stream, k);
+      const std::size_t i = first + k;
+      for (int c = 0; c < 3; ++c)
+        x[c * sd + i] = (c == 2 && d.dimensions == 2) ? 0.5 * (d.min.z + d.max.z) : rng.uniform(d.min[c], d.max[c]);
+      const double phi = 2.0 * 3.141592653589793 * rng.uniform();
+      const double cz = d.dimensions == 2 ? 0.0 : rng.uniform(-1.0, 1.0), sz = std::sqrt(1.0 - cz * cz);
+      const double u[3] = {sz * std::cos(phi), sz * std::sin(phi), cz};
+      for (int c = 0; c < 3; ++c) v[c * sd + i] = d.speed * u[c] + d.velocity[c];
+    }
+  });
+}
+
 void place_orbit(const OrbitDesc& d, Placer& p) {
   // Pericentre distance a(1-e), speed from the vis-viva equation.
   const double rp = d.semi_major_axis * (1.0 - d.eccentricity);
@@ -73,7 +95,7 @@ AttrSet scene_attributes(const SceneDesc& s) {
     if (const auto* r = std::get_if<RopeDesc>(&g)) {
       if (differs(r->mass, um)) a.insert(Attr::Mass);
       if (r->pin_start || r->pin_end) a.insert(Attr::Pinned);
-    } else if (differs(std::get<OrbitDesc>(g).mass, um)) {
+    } else if (const auto* o = std::get_if<OrbitDesc>(&g); o && differs(o->mass, um)) {
       a.insert(Attr::Mass);
     }
   }
@@ -94,11 +116,13 @@ std::unique_ptr<System> build_system(const SceneDesc& s) {
   Placer placer{sys->store(), s.radius.value_or(0.0)};
   std::vector<Spring> generated;
   for (const BodyDesc& b : s.bodies) placer.place(b.position, b.velocity, b.mass, b.radius, b.pinned);
-  for (const GeneratorDesc& g : s.generators) {
-    if (const auto* r = std::get_if<RopeDesc>(&g))
-      place_rope(*r, placer, generated);
-    else
-      place_orbit(std::get<OrbitDesc>(g), placer);
+  for (std::size_t k = 0; k < s.generators.size(); ++k) {
+    const GeneratorDesc& g = s.generators[k];
+    // Each generator draws from its own streams of the scene seed.
+    const std::uint64_t stream = 1000 + 64 * k;
+    if (const auto* r = std::get_if<RopeDesc>(&g)) place_rope(*r, placer, generated);
+    if (const auto* o = std::get_if<OrbitDesc>(&g)) place_orbit(*o, placer);
+    if (const auto* u = std::get_if<UniformBoxDesc>(&g)) place_uniform_box(*u, sys->store(), s.system.seed, stream);
   }
   if (!generated.empty()) sys->add_kernel(std::make_unique<Springs>(std::move(generated)));
   const ParticleStore& st = sys->store();
@@ -106,6 +130,11 @@ std::unique_ptr<System> build_system(const SceneDesc& s) {
     if (const auto* u = std::get_if<UniformFieldDesc>(&f)) sys->add_kernel(std::make_unique<UniformField>(*u));
     if (const auto* d = std::get_if<DragDesc>(&f)) sys->add_kernel(std::make_unique<Drag>(*d));
     if (const auto* c = std::get_if<CentralAttractorDesc>(&f)) sys->add_kernel(std::make_unique<CentralAttractor>(*c));
+    if (const auto* bd = std::get_if<BoidsDesc>(&f)) {
+      BoidsDesc d = *bd;
+      d.seed = s.system.seed;
+      sys->add_kernel(std::make_unique<Boids>(d));
+    }
     if (const auto* sp = std::get_if<SpringsDesc>(&f)) {
       std::vector<Spring> springs;
       for (const auto& p : sp->pairs) {

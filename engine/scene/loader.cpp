@@ -1,5 +1,7 @@
 #include "partix/scene/loader.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -83,8 +85,23 @@ BodyDesc read_body(TableReader r) {
   return b;
 }
 
+GeneratorDesc read_uniform_box(TableReader& r) {
+  UniformBoxDesc d;
+  d.count = r.integer("count", d.count, 1, kMaxCount);
+  d.min = r.vec3("min", d.min);
+  d.max = r.vec3("max", d.max);
+  d.dimensions = static_cast<int>(r.integer("dimensions", d.dimensions, 2, 3));
+  for (int c = 0; c < d.dimensions; ++c)
+    if (!(d.min[c] < d.max[c])) r.fail("max", "expected every component of the minimum below the maximum");
+  d.speed = r.number("speed", d.speed, kNonNegative);
+  d.velocity = r.vec3("velocity", d.velocity);
+  r.finish();
+  return d;
+}
+
 GeneratorDesc read_generator(TableReader r, const SceneDesc& s) {
-  const std::string type = r.require_choice("type", {"rope", "orbit"});
+  const std::string type = r.require_choice("type", {"rope", "orbit", "uniform_box"});
+  if (type == "uniform_box") return read_uniform_box(r);
   if (type == "rope") {
     RopeDesc d;
     d.count = static_cast<int>(r.integer("count", d.count, 2, kMaxCount));
@@ -116,10 +133,44 @@ GeneratorDesc read_generator(TableReader r, const SceneDesc& s) {
   return d;
 }
 
+BoidsDesc read_boids(TableReader& r) {
+  BoidsDesc d;
+  d.radius = r.number("radius", d.radius, kPositive);
+  d.separation_radius = r.number("separation_radius", std::min(d.separation_radius, d.radius), Range{0.0, d.radius, false, false});
+  d.separation = r.number("separation", d.separation, kNonNegative);
+  d.alignment = r.number("alignment", d.alignment, kNonNegative);
+  d.cohesion = r.number("cohesion", d.cohesion, kNonNegative);
+  const double fov = r.number("fov_angle", 180.0, Range{0.0, 180.0, true, false});
+  d.fov_cos = fov >= 180.0 ? -1.0 : std::cos(fov * 3.141592653589793 / 180.0);
+  d.max_force = r.number("max_force", d.max_force, kPositive);
+  d.min_speed = r.number("min_speed", d.min_speed, kNonNegative);
+  d.max_speed = r.number("max_speed", d.max_speed, Range{d.min_speed, 1e308, false, false});
+  if (d.max_speed <= 0.0) r.fail("max_speed", "expected a number > 0");
+  d.topological = static_cast<int>(r.integer("topological", d.topological, 0, 1000));
+  d.noise = r.number("noise", d.noise, kUnit);
+  d.dimensions = static_cast<int>(r.integer("dimensions", d.dimensions, 2, 3));
+  const std::string b = r.choice("boundary", "periodic", {"periodic", "walls", "open"});
+  d.boundary = b == "periodic" ? FlockBoundary::Periodic : b == "walls" ? FlockBoundary::Walls : FlockBoundary::Open;
+  d.box_min = r.vec3("box_min", d.box_min);
+  d.box_max = r.vec3("box_max", d.box_max);
+  if (d.boundary != FlockBoundary::Open)
+    for (int c = 0; c < d.dimensions; ++c)
+      if (!(d.box_min[c] < d.box_max[c])) r.fail("box_max", "expected every component of box_min below box_max");
+  if (d.boundary == FlockBoundary::Periodic)
+    for (int c = 0; c < d.dimensions; ++c)
+      if (d.box_max[c] - d.box_min[c] < 2.0 * d.radius)
+        r.fail("box_max", "a periodic box must be at least twice the interaction radius along every axis");
+  d.wall_margin = r.number("wall_margin", d.wall_margin, kNonNegative);
+  d.wall_strength = r.number("wall_strength", d.wall_strength, kNonNegative);
+  return d;
+}
+
 ForceDesc read_force(TableReader r) {
-  const std::string type = r.require_choice("type", {"uniform", "drag", "springs", "central"});
+  const std::string type = r.require_choice("type", {"uniform", "drag", "springs", "central", "boids"});
   ForceDesc out;
-  if (type == "uniform") {
+  if (type == "boids") {
+    out = read_boids(r);
+  } else if (type == "uniform") {
     UniformFieldDesc d;
     d.g = r.vec3("g", d.g);
     out = d;
@@ -199,6 +250,7 @@ EmitterDesc read_emitter(TableReader r) {
 
 std::size_t generator_count(const GeneratorDesc& g) {
   if (const auto* rope = std::get_if<RopeDesc>(&g)) return static_cast<std::size_t>(rope->count);
+  if (const auto* box = std::get_if<UniformBoxDesc>(&g)) return static_cast<std::size_t>(box->count);
   return 1;
 }
 

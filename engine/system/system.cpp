@@ -101,6 +101,11 @@ void System::integrate() {
 void System::collide() {
   ScopedTimer t(profile_, "collide");
   if (resolve_collisions(colliders_, store_) > 0) a_valid_ = false;
+  for (const auto& k : kernels_)
+    if (k->constrain(store_, step_)) a_valid_ = false;
+  // Back into the periodic box after every step, so that diagnostics and
+  // outputs see wrapped positions (the rebuild phase wraps again for stages).
+  if (neighbors_) wrap_periodic();
 }
 
 void System::cull() {
@@ -229,6 +234,7 @@ Diagnostics System::diagnostics() const {
   const ForceState s{store_, x, v, time(), neighbors_.get()};
   for (const auto& k : kernels_)
     if (k->has_potential()) d.potential += k->potential(s);
+  for (const auto& k : kernels_) k->measures(s, d.extra);
   return d;
 }
 

@@ -47,6 +47,7 @@ struct Diagnostics {
   double energy() const { return kinetic + potential; }
   Vec3 momentum{};
   Vec3 angular_momentum{};
+  std::vector<std::pair<std::string, double>> extra{};  // kernels' measures (flock order parameters, ...)
 };
 
 class System final : public Derivatives {

@@ -10,7 +10,10 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "partix/core/attributes.hpp"
 #include "partix/core/particle_store.hpp"
@@ -50,6 +53,8 @@ class ForceKernel {
   virtual ~ForceKernel() = default;
   virtual std::string_view name() const = 0;
   virtual KernelNeeds needs() const { return {}; }
+  // One line for `partix info`: method, parameters, precision.
+  virtual std::string describe() const { return std::string(name()); }
   // Adds this kernel's acceleration to a (3*stride block).
   virtual void accumulate(const ForceState& s, double* a) const = 0;
   virtual bool has_potential() const { return false; }
@@ -58,6 +63,12 @@ class ForceKernel {
   // the previous index of each surviving particle. Kernels that hold
   // particle indices (springs) remap them here.
   virtual void on_reindex(std::span<const std::uint32_t> /*old_index*/, std::size_t /*old_size*/) {}
+  // Velocity constraints applied after each step, in the collide phase
+  // (boids keep their speeds within bounds and add heading noise here).
+  // Returns whether it changed the state.
+  virtual bool constrain(ParticleStore& /*store*/, std::int64_t /*step*/) const { return false; }
+  // Extra named diagnostics of the state (columns of diagnostics.csv).
+  virtual void measures(const ForceState& /*s*/, std::vector<std::pair<std::string, double>>& /*out*/) const {}
 };
 
 }  // namespace partix

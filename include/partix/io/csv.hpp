@@ -21,6 +21,7 @@ class DiagnosticsWriter {
  private:
   std::FILE* f_ = nullptr;
   std::string path_;
+  bool header_written_ = false;
 };
 
 // Writes id, x, y, z, vx, vy, vz, ax, ay, az, then mass and radius where the

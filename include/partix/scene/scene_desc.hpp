@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "partix/core/vec3.hpp"
+#include "partix/forces/boids.hpp"
 #include "partix/forces/central_attractor.hpp"
 #include "partix/forces/drag.hpp"
 #include "partix/forces/uniform_field.hpp"
@@ -51,7 +52,18 @@ struct OrbitDesc {
   std::optional<double> mass{};
 };
 
-using GeneratorDesc = std::variant<RopeDesc, OrbitDesc>;
+// `count` particles uniform in a box with speed `speed` in uniformly random
+// directions (in the x-y plane at the box's mid z for 2D), plus `velocity`.
+struct UniformBoxDesc {
+  std::int64_t count = 1000;
+  Vec3 min{0.0, 0.0, 0.0};
+  Vec3 max{1.0, 1.0, 1.0};
+  double speed = 1.0;
+  Vec3 velocity{};
+  int dimensions = 3;
+};
+
+using GeneratorDesc = std::variant<RopeDesc, OrbitDesc, UniformBoxDesc>;
 
 // Springs between explicit particle indices (bodies first, then generators,
 // in file order).
@@ -62,7 +74,7 @@ struct SpringsDesc {
   std::vector<std::array<std::uint32_t, 2>> pairs{};
 };
 
-using ForceDesc = std::variant<UniformFieldDesc, DragDesc, SpringsDesc, CentralAttractorDesc>;
+using ForceDesc = std::variant<UniformFieldDesc, DragDesc, SpringsDesc, CentralAttractorDesc, BoidsDesc>;
 
 struct OutputDesc {
   std::int64_t diagnostics_every = 1;  // steps between diagnostics rows (0: none)

@@ -1,0 +1,167 @@
+#include "partix/forces/boids.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "partix/core/parallel.hpp"
+#include "partix/core/rng.hpp"
+#include "partix/spatial/neighbors.hpp"
+
+namespace partix {
+namespace {
+
+// ~30 neighbours an agent at ~5 ns each: 256 agents per task is ~40 us,
+// well above TBB's cost and still thousands of tasks at N = 1e6.
+constexpr std::size_t kBoidGrain = 256;
+
+struct Sums {
+  double v[3] = {0, 0, 0};    // neighbours' velocities
+  double d[3] = {0, 0, 0};    // offsets to the neighbours
+  double sep[3] = {0, 0, 0};  // sum of -d / |d|^2 within the separation radius
+  int count = 0;
+};
+
+}  // namespace
+
+PeriodicBox Boids::box() const {
+  PeriodicBox b{d_.box_min, d_.box_max, {false, false, false}};
+  if (d_.boundary == FlockBoundary::Periodic)
+    for (int c = 0; c < d_.dimensions; ++c) b.wrap[static_cast<std::size_t>(c)] = true;
+  return b;
+}
+
+KernelNeeds Boids::needs() const {
+  KernelNeeds k;
+  k.spatial = d_.topological > 0 ? Spatial::KdTree : Spatial::Grid;
+  k.neighbors.radius = d_.topological > 0 ? 0.0 : d_.radius;
+  k.neighbors.k = d_.topological;
+  k.neighbors.box = box();
+  return k;
+}
+
+std::string Boids::describe() const {
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "boids: %dD, %s neighbours, weights separation %g (r %g) alignment %g cohesion %g, fov cos %g, "
+                "max force %g, speed [%g, %g], noise %g, %s",
+                d_.dimensions, d_.topological > 0 ? (std::to_string(d_.topological) + " nearest").c_str() : ("r = " + std::to_string(d_.radius)).c_str(),
+                d_.separation, d_.separation_radius, d_.alignment, d_.cohesion, d_.fov_cos, d_.max_force, d_.min_speed,
+                d_.max_speed, d_.noise,
+                d_.boundary == FlockBoundary::Periodic ? "periodic box" : d_.boundary == FlockBoundary::Walls ? "soft walls" : "open space");
+  return buf;
+}
+
+void Boids::accumulate(const ForceState& s, double* a) const {
+  const Neighbors* nb = s.neighbors;
+  if (!nb || s.n() == 0) return;
+  const PointsView pts = s.points();
+  const std::size_t st = s.stride();
+  const double* v = s.v;
+  const double rs2 = d_.separation_radius * d_.separation_radius;
+  const bool fov = d_.fov_cos > -1.0;
+  const int dims = d_.dimensions;
+  parallel_for(s.n(), kBoidGrain, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      const double vi[3] = {v[i], v[st + i], v[2 * st + i]};
+      const double speed = std::sqrt(vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]);
+      Sums m;
+      auto visit = [&](std::uint32_t j, double dx, double dy, double dz, double d2) {
+        // Field of view: j is seen when the angle between the heading and
+        // the direction to j is within the half-angle.
+        if (fov && speed > 0.0 && vi[0] * dx + vi[1] * dy + vi[2] * dz < d_.fov_cos * speed * std::sqrt(d2)) return;
+        ++m.count;
+        m.v[0] += v[j], m.v[1] += v[st + j], m.v[2] += v[2 * st + j];
+        m.d[0] += dx, m.d[1] += dy, m.d[2] += dz;
+        // Coincident agents push with no defined direction: left out.
+        if (d2 < rs2 && d2 > 0.0) {
+          const double inv = 1.0 / d2;
+          m.sep[0] -= dx * inv, m.sep[1] -= dy * inv, m.sep[2] -= dz * inv;
+        }
+      };
+      if (d_.topological > 0)
+        nb->for_each_nearest(pts, i, d_.topological, visit);
+      else
+        nb->for_each(pts, i, d_.radius, visit);
+      double steer[3] = {0, 0, 0};
+      if (m.count > 0) {
+        const double inv = 1.0 / m.count;
+        for (int c = 0; c < 3; ++c)
+          steer[c] = d_.separation * m.sep[c] + d_.alignment * (m.v[c] * inv - vi[c]) + d_.cohesion * m.d[c] * inv;
+      }
+      const double f2 = steer[0] * steer[0] + steer[1] * steer[1] + steer[2] * steer[2];
+      if (f2 > d_.max_force * d_.max_force) {
+        const double k = d_.max_force / std::sqrt(f2);
+        for (double& c : steer) c *= k;
+      }
+      if (d_.boundary == FlockBoundary::Walls) {
+        // Containment after the limit: walls must win over any steering.
+        for (int c = 0; c < dims; ++c) {
+          const double x = pts(i, c), lo = d_.box_min[c] + d_.wall_margin, hi = d_.box_max[c] - d_.wall_margin;
+          if (x < lo) steer[c] += d_.wall_strength * (lo - x);
+          if (x > hi) steer[c] -= d_.wall_strength * (x - hi);
+        }
+      }
+      if (dims == 2) steer[2] = 0.0;
+      for (int c = 0; c < 3; ++c) a[c * st + i] += steer[c];
+    }
+  });
+}
+
+bool Boids::constrain(ParticleStore& store, std::int64_t step) const {
+  const std::size_t st = store.stride();
+  double* v = store.vec(Attr::Velocity);
+  const std::uint64_t* ids = store.ids();
+  const double turn = d_.noise * std::numbers::pi;
+  parallel_for(store.size(), kElementGrain, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      double u[3] = {v[i], v[st + i], d_.dimensions == 2 ? 0.0 : v[2 * st + i]};
+      double speed = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+      CounterRng rng(d_.seed, static_cast<std::uint64_t>(step), ids[i]);
+      if (speed == 0.0) {
+        if (d_.min_speed <= 0.0) continue;  // resting is allowed: nothing to do
+        // A stopped agent that must move has no heading: give it a seeded one.
+        const double phi = 2.0 * std::numbers::pi * rng.uniform();
+        const double cz = d_.dimensions == 2 ? 0.0 : rng.uniform(-1.0, 1.0), sz = std::sqrt(1.0 - cz * cz);
+        u[0] = sz * std::cos(phi), u[1] = sz * std::sin(phi), u[2] = cz, speed = 1.0;
+      }
+      if (d_.noise > 0.0) {
+        // Vicsek noise: the heading turns by a random angle of at most
+        // noise * pi (uniform over the cap in 3D); at noise 1 the new
+        // heading is uniform, whatever the old.
+        double h[3] = {u[0] / speed, u[1] / speed, u[2] / speed};
+        if (d_.dimensions == 2) {
+          const double ang = turn * rng.uniform(-1.0, 1.0), c = std::cos(ang), sn = std::sin(ang);
+          const double hx = c * h[0] - sn * h[1], hy = sn * h[0] + c * h[1];
+          h[0] = hx, h[1] = hy;
+        } else {
+          const double ct = 1.0 - rng.uniform() * (1.0 - std::cos(turn)), stt = std::sqrt(std::max(0.0, 1.0 - ct * ct));
+          const double phi = 2.0 * std::numbers::pi * rng.uniform();
+          const Vec3 n{h[0], h[1], h[2]};
+          const Vec3 helper = std::abs(n.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+          Vec3 p = cross(n, helper);
+          p = p * (1.0 / norm(p));
+          const Vec3 q = cross(n, p);
+          const Vec3 r = n * ct + p * (stt * std::cos(phi)) + q * (stt * std::sin(phi));
+          h[0] = r.x, h[1] = r.y, h[2] = r.z;
+        }
+        for (int c = 0; c < 3; ++c) u[c] = h[c] * speed;
+      }
+      const double clamped = std::clamp(speed, d_.min_speed, d_.max_speed);
+      for (int c = 0; c < 3; ++c) v[c * st + i] = u[c] * (clamped / speed);
+
+    }
+  });
+  return true;
+}
+
+void Boids::measures(const ForceState& s, std::vector<std::pair<std::string, double>>& out) const {
+  const FlockMeasures m = measure_flock(s.store, box(), d_.radius);
+  out.emplace_back("polarisation", m.polarisation);
+  out.emplace_back("milling", m.milling);
+  out.emplace_back("gyration_radius", m.gyration_radius);
+  out.emplace_back("mean_nn_distance", m.mean_nn_distance);
+  out.emplace_back("clusters", m.clusters);
+}
+
+}  // namespace partix
