@@ -197,8 +197,8 @@ TEST(Boids, TopologicalNeighboursThroughTheKdTree) {
               .min_speed = 1.0, .max_speed = 1.0, .topological = 7, .noise = 0.0};
   auto sys = build_system(flock(b, 300, 8.0));
   const double p0 = measures(*sys).polarisation;
-  for (int k = 0; k < 200 / kScale; ++k) sys->step();
-  EXPECT_GT(measures(*sys).polarisation, p0 + 0.2);
+  for (int k = 0; k < 400; ++k) sys->step();
+  EXPECT_GT(measures(*sys).polarisation, p0 + 0.3);
   EXPECT_EQ(sys->neighbors()->method(), NeighborMethod::KdTree);
 }
 
