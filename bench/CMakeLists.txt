@@ -1,6 +1,6 @@
 find_package(benchmark REQUIRED)
 
-set(PARTIX_BENCHMARKS bench_integrators bench_neighbors bench_store)
+set(PARTIX_BENCHMARKS bench_integrators bench_neighbors bench_store bench_boids)
 foreach(name IN LISTS PARTIX_BENCHMARKS)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE partix benchmark::benchmark partix_flags)

@@ -66,6 +66,23 @@ TEST(SceneErrors, SpringPairsMustNameParticles) {
   EXPECT_HAS(error_of("[[forces]]\ntype = \"springs\"\nstiffness = 1\npairs = [[0, -1]]\n"), "indices >= 0");
 }
 
+TEST(SceneErrors, BoidsAndFlockKeys) {
+  const std::string boids = "[[forces]]\ntype = \"boids\"\n";
+  EXPECT_HAS(error_of(boids + "radius = 0\n"), "bad.toml:3:10: key 'forces[0].radius': expected a number > 0, got 0");
+  EXPECT_HAS(error_of(boids + "radius = 1\nseparation_radius = 2\n"), "'forces[0].separation_radius': expected a number in [0, 1]");
+  EXPECT_HAS(error_of(boids + "fov_angle = 200\n"), "'forces[0].fov_angle': expected a number in (0, 180]");
+  EXPECT_HAS(error_of(boids + "min_speed = 2\nmax_speed = 1\n"), "'forces[0].max_speed': expected a number >= 2");
+  EXPECT_HAS(error_of(boids + "noise = 1.5\n"), "'forces[0].noise': expected a number in [0, 1]");
+  EXPECT_HAS(error_of(boids + "dimensions = 4\n"), "'forces[0].dimensions': expected an integer in [2, 3]");
+  EXPECT_HAS(error_of(boids + "boundary = \"torus\"\n"), "expected one of \"periodic\", \"walls\", \"open\"");
+  EXPECT_HAS(error_of(boids + "radius = 3\nbox_max = [5, 10, 10]\n"), "at least twice the interaction radius");
+  EXPECT_HAS(error_of(boids + "topological = -1\n"), "'forces[0].topological': expected an integer in [0, 1000]");
+  EXPECT_HAS(error_of(boids + "cohesion = \"strong\"\n"), "expected a number >= 0, got \"strong\"");
+  EXPECT_HAS(error_of("[[generators]]\ntype = \"uniform_box\"\ncount = 0\n"), "'generators[0].count': expected an integer in [1,");
+  EXPECT_HAS(error_of("[[generators]]\ntype = \"uniform_box\"\nmin = [1, 0, 0]\nmax = [0, 1, 1]\n"), "'generators[0].max'");
+  EXPECT_HAS(error_of("[[generators]]\ntype = \"uniform_box\"\nspeed = -1\n"), "'generators[0].speed': expected a number >= 0");
+}
+
 TEST(SceneErrors, TomlSyntaxError) {
   const std::string m = error_of("[simulation\ndt = 1\n");
   EXPECT_HAS(m, "bad.toml:1:");

@@ -66,10 +66,18 @@ void Boids::accumulate(const ForceState& s, double* a) const {
       const double vi[3] = {v[i], v[st + i], v[2 * st + i]};
       const double speed = std::sqrt(vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]);
       Sums m;
+      // Field of view: j is seen when cos(angle to j) >= fov_cos, i.e.
+      // dot >= c |v| |d|, tested on squares (no square root per pair):
+      // c >= 0 needs dot >= 0 and dot^2 >= c^2 v^2 d^2; c < 0 rejects only
+      // dot < 0 with dot^2 > c^2 v^2 d^2.
+      const double c2v2 = d_.fov_cos * d_.fov_cos * speed * speed;
+      const bool front_only = d_.fov_cos >= 0.0;
       auto visit = [&](std::uint32_t j, double dx, double dy, double dz, double d2) {
-        // Field of view: j is seen when the angle between the heading and
-        // the direction to j is within the half-angle.
-        if (fov && speed > 0.0 && vi[0] * dx + vi[1] * dy + vi[2] * dz < d_.fov_cos * speed * std::sqrt(d2)) return;
+        if (fov && speed > 0.0) {
+          const double dot = vi[0] * dx + vi[1] * dy + vi[2] * dz;
+          const bool wide = dot * dot >= c2v2 * d2;
+          if (front_only ? (dot < 0.0 || !wide) : (dot < 0.0 && wide && dot * dot > c2v2 * d2)) return;
+        }
         ++m.count;
         m.v[0] += v[j], m.v[1] += v[st + j], m.v[2] += v[2 * st + j];
         m.d[0] += dx, m.d[1] += dy, m.d[2] += dz;
