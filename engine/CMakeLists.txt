@@ -3,9 +3,11 @@ add_library(partix
   core/parallel.cpp
   core/particle_store.cpp
   forces/central_attractor.cpp
+  forces/boids.cpp
   forces/drag.cpp
   forces/gravity_direct.cpp
   forces/gravity_tree.cpp
+  forces/flock_measures.cpp
   forces/springs.cpp
   forces/uniform_field.cpp
   integrate/adaptive.cpp

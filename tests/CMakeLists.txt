@@ -18,6 +18,7 @@ add_executable(partix_tests
   test_implicit.cpp
   test_extreme.cpp
   test_integrator_scene_errors.cpp
+  test_boids.cpp
   test_neighbors.cpp
   test_neighbors_system.cpp
 )

@@ -23,6 +23,7 @@ void shrink(SceneDesc& s) {
   auto cap = [](std::int64_t& n, std::int64_t most) { n = std::min(n, most); };
   for (GeneratorDesc& g : s.generators) {
     if (auto* p = std::get_if<PlummerDesc>(&g)) cap(p->count, 6000);
+    if (auto* u = std::get_if<UniformBoxDesc>(&g)) cap(u->count, 6000);
     if (auto* d = std::get_if<DiskGalaxyDesc>(&g)) cap(d->disk_count, 3000), cap(d->bulge.count, 500), cap(d->halo.count, 1500);
     if (auto* pr = std::get_if<GalaxyPairDesc>(&g))
       cap(pr->galaxy.disk_count, 2000), cap(pr->galaxy.bulge.count, 300), cap(pr->galaxy.halo.count, 700);

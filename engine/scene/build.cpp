@@ -3,6 +3,8 @@
 #include <stdexcept>
 
 #include "partix/core/error.hpp"
+#include "partix/core/parallel.hpp"
+#include "partix/core/rng.hpp"
 #include "partix/forces/springs.hpp"
 #include "partix/scene/scene_desc.hpp"
 
@@ -64,6 +66,26 @@ void place_cloth(const ClothDesc& d, Placer& p, std::vector<Spring>& springs) {
         const double rest = h * std::sqrt(static_cast<double>(f.di * f.di + f.dj * f.dj));
         springs.push_back({id[j * n + i], id[j2 * n + i2], rest, f.ks, d.damping});
       }
+}
+
+void place_uniform_box(const UniformBoxDesc& d, ParticleStore& st, std::uint64_t seed, std::uint64_t stream) {
+  const auto n = static_cast<std::size_t>(d.count);
+  const std::size_t first = st.add(n);
+  double* x = st.vec(Attr::Position);
+  double* v = st.vec(Attr::Velocity);
+  const std::size_t sd = st.stride();
+  parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k) {
+      CounterRng rng(seed, stream, k);
+      const std::size_t i = first + k;
+      for (int c = 0; c < 3; ++c)
+        x[c * sd + i] = (c == 2 && d.dimensions == 2) ? 0.5 * (d.min.z + d.max.z) : rng.uniform(d.min[c], d.max[c]);
+      const double phi = 2.0 * 3.141592653589793 * rng.uniform();
+      const double cz = d.dimensions == 2 ? 0.0 : rng.uniform(-1.0, 1.0), sz = std::sqrt(1.0 - cz * cz);
+      const double u[3] = {sz * std::cos(phi), sz * std::sin(phi), cz};
+      for (int c = 0; c < 3; ++c) v[c * sd + i] = d.speed * u[c] + d.velocity[c];
+    }
+  });
 }
 
 void place_orbit(const OrbitDesc& d, Placer& p) {
@@ -167,6 +189,7 @@ std::unique_ptr<System> build_system(const SceneDesc& s) {
       place_set(sample_disk_galaxy(*d, G, s.system.seed, stream), placer);
     if (const auto* pr = std::get_if<GalaxyPairDesc>(&g))
       place_set(sample_galaxy_pair(*pr, G, s.system.seed, stream), placer);
+    if (const auto* u = std::get_if<UniformBoxDesc>(&g)) place_uniform_box(*u, sys->store(), s.system.seed, stream);
   }
   if (!generated.empty()) sys->add_kernel(std::make_unique<Springs>(std::move(generated)));
   const ParticleStore& st = sys->store();
@@ -175,6 +198,11 @@ std::unique_ptr<System> build_system(const SceneDesc& s) {
     if (const auto* d = std::get_if<DragDesc>(&f)) sys->add_kernel(std::make_unique<Drag>(*d));
     if (const auto* c = std::get_if<CentralAttractorDesc>(&f)) sys->add_kernel(std::make_unique<CentralAttractor>(*c));
     if (const auto* gr = std::get_if<GravityDesc>(&f)) sys->add_kernel(make_gravity(*gr));
+    if (const auto* bd = std::get_if<BoidsDesc>(&f)) {
+      BoidsDesc d = *bd;
+      d.seed = s.system.seed;
+      sys->add_kernel(std::make_unique<Boids>(d));
+    }
     if (const auto* sp = std::get_if<SpringsDesc>(&f)) {
       std::vector<Spring> springs;
       for (const auto& p : sp->pairs) {

@@ -12,6 +12,8 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "partix/core/attributes.hpp"
 #include "partix/core/particle_store.hpp"
@@ -68,6 +70,12 @@ class ForceKernel {
   // the previous index of each surviving particle. Kernels that hold
   // particle indices (springs) remap them here.
   virtual void on_reindex(std::span<const std::uint32_t> /*old_index*/, std::size_t /*old_size*/) {}
+  // Velocity constraints applied after each step, in the collide phase
+  // (boids keep their speeds within bounds and add heading noise here).
+  // Returns whether it changed the state.
+  virtual bool constrain(ParticleStore& /*store*/, std::int64_t /*step*/) const { return false; }
+  // Extra named diagnostics of the state (columns of diagnostics.csv).
+  virtual void measures(const ForceState& /*s*/, std::vector<std::pair<std::string, double>>& /*out*/) const {}
 };
 
 }  // namespace partix

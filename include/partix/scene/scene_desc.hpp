@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "partix/core/vec3.hpp"
+#include "partix/forces/boids.hpp"
 #include "partix/forces/central_attractor.hpp"
 #include "partix/forces/drag.hpp"
 #include "partix/forces/gravity.hpp"
@@ -53,6 +54,17 @@ struct OrbitDesc {
   std::optional<double> mass{};
 };
 
+// `count` particles uniform in a box with speed `speed` in uniformly random
+// directions (in the x-y plane at the box's mid z for 2D), plus `velocity`.
+struct UniformBoxDesc {
+  std::int64_t count = 1000;
+  Vec3 min{0.0, 0.0, 0.0};
+  Vec3 max{1.0, 1.0, 1.0};
+  double speed = 1.0;
+  Vec3 velocity{};
+  int dimensions = 3;
+};
+
 // A square cloth in the plane z = origin.z: count x count particles on a
 // grid of side `size` from origin along +x and +y, with structural springs
 // (grid neighbours), shear springs (diagonals) and bending springs (every
@@ -70,7 +82,7 @@ struct ClothDesc {
   bool pin_corners = true;         // pin the corners (0, count-1) and (count-1, count-1)
 };
 
-using GeneratorDesc = std::variant<RopeDesc, OrbitDesc, ClothDesc, PlummerDesc, DiskGalaxyDesc, GalaxyPairDesc>;
+using GeneratorDesc = std::variant<RopeDesc, OrbitDesc, ClothDesc, PlummerDesc, DiskGalaxyDesc, GalaxyPairDesc, UniformBoxDesc>;
 
 // Springs between explicit particle indices (bodies first, then generators,
 // in file order).
@@ -81,7 +93,7 @@ struct SpringsDesc {
   std::vector<std::array<std::uint32_t, 2>> pairs{};
 };
 
-using ForceDesc = std::variant<UniformFieldDesc, DragDesc, SpringsDesc, CentralAttractorDesc, GravityDesc>;
+using ForceDesc = std::variant<UniformFieldDesc, DragDesc, SpringsDesc, CentralAttractorDesc, GravityDesc, BoidsDesc>;
 
 struct OutputDesc {
   std::int64_t diagnostics_every = 1;  // steps between diagnostics rows (0: none)
