@@ -40,7 +40,7 @@ class UniformGrid {
   template <class F>
   void for_each_neighbor(const PointsView& p, std::size_t i, double r, F&& f) const {
     const double q[3] = {p(i, 0), p(i, 1), p(i, 2)};
-    if (box_.any())
+    if (box_.any() && !interior(q))
       scan<true>(p, q, i, r * r, f);
     else
       scan<false>(p, q, i, r * r, f);
@@ -60,6 +60,19 @@ class UniformGrid {
 
  private:
   std::int64_t coord(double x, int c) const;
+  // A query whose 27 cells touch no periodic face: every raw displacement
+  // is under two cell sides, below half the box when the axis has 5 cells
+  // or more, so the minimum image is the raw displacement itself (exactly:
+  // d - L * 0). Such queries skip the image arithmetic.
+  bool interior(const double q[3]) const {
+    if (mode_ != Mode::Dense) return false;
+    for (int c = 0; c < 3; ++c) {
+      if (!box_.wrap[static_cast<std::size_t>(c)]) continue;
+      const std::int64_t k = coord(q[c], c);
+      if (dims_[static_cast<std::size_t>(c)] < 5 || k < 1 || k > dims_[static_cast<std::size_t>(c)] - 2) return false;
+    }
+    return true;
+  }
   std::uint32_t key(std::int64_t ix, std::int64_t iy, std::int64_t iz) const;
   // Cells of one axis around cell c: up to 3, each once.
   int axis_cells(int axis, std::int64_t c, std::int64_t out[3]) const;
