@@ -43,7 +43,7 @@ TEST(Boids, AlignmentAloneOrdersTheFlock) {
               .max_force = 10.0, .min_speed = 1.0, .max_speed = 1.0};
   auto sys = build_system(flock(b, 400, 8.0));
   EXPECT_LT(measures(*sys).polarisation, 0.2);
-  for (int k = 0; k < 400 / kScale; ++k) sys->step();
+  for (int k = 0; k < 400; ++k) sys->step();  // full length: cheap even under sanitizers
   EXPECT_GT(measures(*sys).polarisation, 0.99);
 }
 
