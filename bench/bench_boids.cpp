@@ -25,9 +25,16 @@ void boids(benchmark::State& st) {
   SceneDesc s;
   s.system.dt = 0.05;
   s.system.integrator = "semi-implicit-euler";
-  s.forces.push_back(BoidsDesc{.radius = 1.0, .separation_radius = 0.4, .alignment = 2.0, .cohesion = 0.5,
-                               .fov_cos = std::cos(150.0 * 3.141592653589793 / 180.0), .max_force = 5.0,
-                               .min_speed = 1.0, .max_speed = 2.0, .noise = 0.02, .box_max = {L, L, L}});
+  s.forces.push_back(BoidsDesc{.radius = 1.0,
+                               .separation_radius = 0.4,
+                               .alignment = 2.0,
+                               .cohesion = 0.5,
+                               .fov_cos = std::cos(150.0 * 3.141592653589793 / 180.0),
+                               .max_force = 5.0,
+                               .min_speed = 1.0,
+                               .max_speed = 2.0,
+                               .noise = 0.02,
+                               .box_max = {L, L, L}});
   s.generators.push_back(UniformBoxDesc{.count = n, .max = {L, L, L}, .speed = 1.5});
   auto sys = build_system(s);
   sys->set_arena(&arena);

@@ -17,7 +17,8 @@ inline std::vector<long> sizes(std::vector<long> full) { return tiny() ? std::ve
 inline std::vector<long> thread_counts() { return {1, 2}; }
 
 inline void rate(benchmark::State& st, const char* name, double per_iteration) {
-  st.counters[name] = benchmark::Counter(per_iteration * static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
+  st.counters[name] =
+      benchmark::Counter(per_iteration * static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
 }
 
 }  // namespace partix::bench

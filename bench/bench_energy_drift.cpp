@@ -26,9 +26,12 @@ int main(int argc, char** argv) {
   std::string out = "energy_drift.csv";
   long orbits = 10000, per_orbit = 1000;
   for (int i = 1; i + 1 < argc; ++i) {
-    if (std::strcmp(argv[i], "--out") == 0) out = argv[++i];
-    else if (std::strcmp(argv[i], "--orbits") == 0) orbits = std::atol(argv[++i]);
-    else if (std::strcmp(argv[i], "--steps-per-orbit") == 0) per_orbit = std::atol(argv[++i]);
+    if (std::strcmp(argv[i], "--out") == 0)
+      out = argv[++i];
+    else if (std::strcmp(argv[i], "--orbits") == 0)
+      orbits = std::atol(argv[++i]);
+    else if (std::strcmp(argv[i], "--steps-per-orbit") == 0)
+      per_orbit = std::atol(argv[++i]);
   }
   if (partix::bench::tiny()) orbits = 3;
   std::FILE* f = std::fopen(out.c_str(), "w");

@@ -36,7 +36,10 @@ void barnes_hut(benchmark::State& st, GravityPrecision precision) {
   oneapi::tbb::task_arena arena(static_cast<int>(st.range(2)));
   const int group = std::getenv("PARTIX_GROUP") ? std::atoi(std::getenv("PARTIX_GROUP")) : 64;
   const int leaf = std::getenv("PARTIX_LEAF") ? std::atoi(std::getenv("PARTIX_LEAF")) : 16;
-  auto sys = plummer_system(n, {.theta = static_cast<double>(st.range(1)) / 100.0, .leaf_size = leaf, .group_size = group, .precision = precision});
+  auto sys = plummer_system(n, {.theta = static_cast<double>(st.range(1)) / 100.0,
+                                .leaf_size = leaf,
+                                .group_size = group,
+                                .precision = precision});
   const auto& k = static_cast<const BarnesHutGravity&>(*sys->kernels()[0]);
   std::vector<double> a(sys->store().vec_len());
   const ForceState fs{sys->store(), sys->store().vec(Attr::Position), sys->store().vec(Attr::Velocity), 0.0};
@@ -60,7 +63,8 @@ int main(int argc, char** argv) {
   d->ArgNames({"N", "threads"})->UseRealTime()->Unit(benchmark::kMillisecond);
   for (long n : bench::sizes({1000, 3000, 10000, 30000}))
     for (long t : bench::thread_counts()) d->Args({n, t});
-  for (auto [name, p] : {std::pair{"barnes_hut", GravityPrecision::Double}, std::pair{"barnes_hut_mixed", GravityPrecision::Mixed}}) {
+  for (auto [name, p] :
+       {std::pair{"barnes_hut", GravityPrecision::Double}, std::pair{"barnes_hut_mixed", GravityPrecision::Mixed}}) {
     auto* b = benchmark::RegisterBenchmark(name, barnes_hut, p);
     b->ArgNames({"N", "theta", "threads"})->UseRealTime()->Unit(benchmark::kMillisecond);
     for (long n : bench::sizes({10000, 100000, 1000000}))

@@ -47,40 +47,43 @@ void timed(benchmark::State& st, Setup&& setup, Op&& op) {
 
 // Steady state, as an emitter sees it: capacity already there.
 void store_add(benchmark::State& st) {
-  timed(st,
-        [](std::size_t n) {
-          ParticleStore s = full_store(n);
-          std::vector<std::uint8_t> none(n, 0);
-          s.compact(none);  // empty again, capacity and scratch kept
-          return std::make_pair(std::move(s), n);
-        },
-        [](auto& c) { c.first.add(c.second); });
+  timed(
+      st,
+      [](std::size_t n) {
+        ParticleStore s = full_store(n);
+        std::vector<std::uint8_t> none(n, 0);
+        s.compact(none);  // empty again, capacity and scratch kept
+        return std::make_pair(std::move(s), n);
+      },
+      [](auto& c) { c.first.add(c.second); });
 }
 
 void store_remove(benchmark::State& st) {
-  timed(st,
-        [](std::size_t n) {
-          std::vector<std::uint8_t> keep(n);
-          std::mt19937 rng(1);
-          for (auto& k : keep) k = rng() & 1;
-          ParticleStore s = full_store(n);
-          warm(s);
-          return std::make_pair(std::move(s), keep);
-        },
-        [](auto& c) { c.first.compact(c.second); });
+  timed(
+      st,
+      [](std::size_t n) {
+        std::vector<std::uint8_t> keep(n);
+        std::mt19937 rng(1);
+        for (auto& k : keep) k = rng() & 1;
+        ParticleStore s = full_store(n);
+        warm(s);
+        return std::make_pair(std::move(s), keep);
+      },
+      [](auto& c) { c.first.compact(c.second); });
 }
 
 void store_reorder(benchmark::State& st) {
-  timed(st,
-        [](std::size_t n) {
-          std::vector<std::uint32_t> perm(n);
-          std::iota(perm.begin(), perm.end(), 0u);
-          std::shuffle(perm.begin(), perm.end(), std::mt19937(2));
-          ParticleStore s = full_store(n);
-          warm(s);
-          return std::make_pair(std::move(s), perm);
-        },
-        [](auto& c) { c.first.permute(c.second); });
+  timed(
+      st,
+      [](std::size_t n) {
+        std::vector<std::uint32_t> perm(n);
+        std::iota(perm.begin(), perm.end(), 0u);
+        std::shuffle(perm.begin(), perm.end(), std::mt19937(2));
+        ParticleStore s = full_store(n);
+        warm(s);
+        return std::make_pair(std::move(s), perm);
+      },
+      [](auto& c) { c.first.permute(c.second); });
 }
 
 }  // namespace
@@ -94,7 +97,10 @@ int main(int argc, char** argv) {
     // Fixed iterations: each one's set-up (a fresh store of N) is far longer
     // than the timed operation, and the default min-time rule would repeat
     // it for minutes.
-    b->ArgNames({"N", "threads"})->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(partix::bench::tiny() ? 1 : 20);
+    b->ArgNames({"N", "threads"})
+        ->UseManualTime()
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(partix::bench::tiny() ? 1 : 20);
     for (long n : partix::bench::sizes({1'000'000}))
       for (long t : partix::bench::thread_counts()) b->Args({n, t});
   }

@@ -167,14 +167,15 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: cannot open for writing\n", out.c_str());
     return 4;
   }
-  std::fputs("problem,method,param_kind,param,measure,error,wall_min_s,wall_median_s,repetitions,evaluations,"
-             "accepted,rejected,peer\n",
-             f);
+  std::fputs(
+      "problem,method,param_kind,param,measure,error,wall_min_s,wall_median_s,repetitions,evaluations,"
+      "accepted,rejected,peer\n",
+      f);
   const std::vector<std::string> fixed = {"euler", "semi-implicit-euler", "midpoint", "rk4", "leapfrog", "yoshida4"};
   const std::vector<std::string> adaptive_methods = {"bs32", "dopri5", "doubling"};
-  std::vector<Problem> problems = {oscillator_problem(),    kepler_problem(0.5, 1), kepler_problem(0.5, 10),
-                                   kepler_problem(0.9, 1),  kepler_problem(0.9, 10), arenstorf_problem(),
-                                   stiff_chain_problem(),   plummer_problem()};
+  std::vector<Problem> problems = {oscillator_problem(),   kepler_problem(0.5, 1),  kepler_problem(0.5, 10),
+                                   kepler_problem(0.9, 1), kepler_problem(0.9, 10), arenstorf_problem(),
+                                   stiff_chain_problem(),  plummer_problem()};
   const char* only = std::getenv("PARTIX_WP_ONLY");  // a problem-name prefix, to rerun one problem
   for (const Problem& p : problems) {
     if (only && p.name.rfind(only, 0) != 0) continue;

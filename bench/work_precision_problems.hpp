@@ -39,11 +39,11 @@ inline constexpr double kArenstorfVy = -2.00158510637908252240537862224;
 
 struct Problem {
   std::string name;
-  double T = 0.0;                         // end time
-  double length = 1.0;                    // state scale, for atol
-  bool track_energy = false;              // max |dE/E| over the run is a measure
-  std::vector<std::string> measures;      // names of the error measures
-  std::function<SceneDesc()> scene;       // integrator and dt filled in by the runner
+  double T = 0.0;                     // end time
+  double length = 1.0;                // state scale, for atol
+  bool track_energy = false;          // max |dE/E| over the run is a measure
+  std::vector<std::string> measures;  // names of the error measures
+  std::function<SceneDesc()> scene;   // integrator and dt filled in by the runner
   std::function<void(System&)> add_kernels = [](System&) {};
   // Errors at T, in the order of `measures`; max_de is max |dE/E|.
   std::function<std::vector<double>(const System&, double max_de)> errors;
@@ -66,7 +66,8 @@ inline Problem oscillator_problem() {
 
 inline Problem kepler_problem(double e, int orbits) {
   Problem p;
-  p.name = "kepler_e" + std::to_string(e).substr(0, 3) + "_" + std::to_string(orbits) + "orbit" + (orbits > 1 ? "s" : "");
+  p.name =
+      "kepler_e" + std::to_string(e).substr(0, 3) + "_" + std::to_string(orbits) + "orbit" + (orbits > 1 ? "s" : "");
   p.T = 2.0 * std::numbers::pi * orbits;
   p.track_energy = true;
   p.measures = {"position_error", "max_energy_error"};
@@ -117,7 +118,8 @@ inline Problem stiff_chain_problem() {
   p.scene = [] { return test::stiff_chain_scene("rk4", 1e-4); };
   p.errors = [T = p.T](const System& s, double) {
     double e = 0.0;
-    for (int k = 1; k <= test::kChainMasses; ++k) e = std::max(e, std::abs(px(s, 0, k) - 0.1 * k - chain_exact(k, T, 1e-3)));
+    for (int k = 1; k <= test::kChainMasses; ++k)
+      e = std::max(e, std::abs(px(s, 0, k) - 0.1 * k - chain_exact(k, T, 1e-3)));
     return std::vector<double>{e / 1e-3};  // relative to the amplitude
   };
   return p;

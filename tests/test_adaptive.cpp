@@ -35,8 +35,8 @@ double pinned_order(const std::string& method, bool richardson = false) {
 TEST(Adaptive, PropagatedOrders) {
   EXPECT_NEAR(pinned_order("dopri5"), 5.0, 0.2);
   EXPECT_NEAR(pinned_order("bs32"), 3.0, 0.15);
-  EXPECT_NEAR(pinned_order("doubling"), 4.0, 0.15);        // base rk4
-  EXPECT_NEAR(pinned_order("doubling", true), 5.0, 0.2);   // Richardson: one order more
+  EXPECT_NEAR(pinned_order("doubling"), 4.0, 0.15);       // base rk4
+  EXPECT_NEAR(pinned_order("doubling", true), 5.0, 0.2);  // Richardson: one order more
   EXPECT_EQ(make_integrator("dopri5")->order(), 5);
   EXPECT_EQ(make_integrator("bs32")->order(), 3);
 }

@@ -22,8 +22,8 @@ SceneDesc flock(BoidsDesc b, std::int64_t n, double box, int dims = 3) {
   b.box_min = {0, 0, 0};
   b.box_max = {box, box, dims == 2 ? 0.0 : box};
   s.forces.push_back(b);
-  s.generators.push_back(UniformBoxDesc{.count = n, .min = b.box_min, .max = {box, box, dims == 2 ? 0.0 : box},
-                                        .speed = 1.0, .dimensions = dims});
+  s.generators.push_back(UniformBoxDesc{
+      .count = n, .min = b.box_min, .max = {box, box, dims == 2 ? 0.0 : box}, .speed = 1.0, .dimensions = dims});
   return s;
 }
 
@@ -39,8 +39,14 @@ FlockMeasures measures(const System& sys) {
 }
 
 TEST(Boids, AlignmentAloneOrdersTheFlock) {
-  BoidsDesc b{.radius = 2.0, .separation_radius = 0.0, .separation = 0.0, .alignment = 2.0, .cohesion = 0.0,
-              .max_force = 10.0, .min_speed = 1.0, .max_speed = 1.0};
+  BoidsDesc b{.radius = 2.0,
+              .separation_radius = 0.0,
+              .separation = 0.0,
+              .alignment = 2.0,
+              .cohesion = 0.0,
+              .max_force = 10.0,
+              .min_speed = 1.0,
+              .max_speed = 1.0};
   auto sys = build_system(flock(b, 400, 8.0));
   EXPECT_LT(measures(*sys).polarisation, 0.2);
   for (int k = 0; k < 400; ++k) sys->step();  // full length: cheap even under sanitizers
@@ -49,8 +55,14 @@ TEST(Boids, AlignmentAloneOrdersTheFlock) {
 
 TEST(Boids, SeparationAloneKeepsAgentsApart) {
   const double rs = 0.8;
-  BoidsDesc b{.radius = rs, .separation_radius = rs, .separation = 4.0, .alignment = 0.0, .cohesion = 0.0,
-              .max_force = 20.0, .min_speed = 0.0, .max_speed = 2.0};
+  BoidsDesc b{.radius = rs,
+              .separation_radius = rs,
+              .separation = 4.0,
+              .alignment = 0.0,
+              .cohesion = 0.0,
+              .max_force = 20.0,
+              .min_speed = 0.0,
+              .max_speed = 2.0};
   SceneDesc s = flock(b, 200, 10.0);
   s.forces.push_back(DragDesc{.linear = 2.0});  // damping: the agents come to rest
   auto sys = build_system(s);
@@ -60,15 +72,23 @@ TEST(Boids, SeparationAloneKeepsAgentsApart) {
   const PointsView p{st.vec(Attr::Position), st.stride(), st.size()};
   double closest = 1e300;
   for (std::size_t i = 0; i < st.size(); ++i)
-    for (std::size_t j = i + 1; j < st.size(); ++j) closest = std::min(closest, std::sqrt(displacement(p, i, j, box).d2));
+    for (std::size_t j = i + 1; j < st.size(); ++j)
+      closest = std::min(closest, std::sqrt(displacement(p, i, j, box).d2));
   EXPECT_GT(closest, 0.9 * rs);
 }
 
 TEST(Boids, CohesionAloneShrinksTheGroupMonotonically) {
   // Everyone sees everyone (open space, large radius); drag makes the pull
   // overdamped (gamma = 3 > 2 sqrt(cohesion)), so no overshoot.
-  BoidsDesc b{.radius = 100.0, .separation_radius = 0.0, .separation = 0.0, .alignment = 0.0, .cohesion = 1.0,
-              .max_force = 100.0, .min_speed = 0.0, .max_speed = 100.0, .boundary = FlockBoundary::Open};
+  BoidsDesc b{.radius = 100.0,
+              .separation_radius = 0.0,
+              .separation = 0.0,
+              .alignment = 0.0,
+              .cohesion = 1.0,
+              .max_force = 100.0,
+              .min_speed = 0.0,
+              .max_speed = 100.0,
+              .boundary = FlockBoundary::Open};
   SceneDesc s = flock(b, 300, 10.0);
   s.forces.push_back(DragDesc{.linear = 3.0});
   auto sys = build_system(s);
@@ -85,8 +105,15 @@ TEST(Boids, CohesionAloneShrinksTheGroupMonotonically) {
 }
 
 double mean_polarisation(double noise, std::int64_t n, int steps) {
-  BoidsDesc b{.radius = 2.0, .separation_radius = 0.0, .separation = 0.0, .alignment = 2.0, .cohesion = 0.0,
-              .max_force = 10.0, .min_speed = 1.0, .max_speed = 1.0, .noise = noise};
+  BoidsDesc b{.radius = 2.0,
+              .separation_radius = 0.0,
+              .separation = 0.0,
+              .alignment = 2.0,
+              .cohesion = 0.0,
+              .max_force = 10.0,
+              .min_speed = 1.0,
+              .max_speed = 1.0,
+              .noise = noise};
   auto sys = build_system(flock(b, n, 8.0));
   double sum = 0;
   int count = 0;
@@ -122,8 +149,13 @@ std::vector<double> accelerations(SceneDesc s) {
 
 TEST(Boids, FieldOfViewIgnoresANeighbourStraightBehind) {
   SceneDesc s;
-  s.forces.push_back(BoidsDesc{.radius = 1.0, .separation_radius = 0.0, .separation = 0.0, .alignment = 1.0,
-                               .cohesion = 1.0, .fov_cos = std::cos(2.0), .boundary = FlockBoundary::Open});
+  s.forces.push_back(BoidsDesc{.radius = 1.0,
+                               .separation_radius = 0.0,
+                               .separation = 0.0,
+                               .alignment = 1.0,
+                               .cohesion = 1.0,
+                               .fov_cos = std::cos(2.0),
+                               .boundary = FlockBoundary::Open});
   s.bodies.push_back({.position = {0, 0, 0}, .velocity = {1, 0, 0}});
   s.bodies.push_back({.position = {-0.5, 0, 0}, .velocity = {0, 1, 0}});
   const auto a = accelerations(s);
@@ -135,8 +167,13 @@ TEST(Boids, FieldOfViewIgnoresANeighbourStraightBehind) {
 
 TEST(Boids, PeriodicNeighboursAcrossAFaceUseTheMinimumImage) {
   SceneDesc s;
-  BoidsDesc b{.radius = 1.0, .separation_radius = 0.0, .separation = 0.0, .alignment = 0.0, .cohesion = 1.0,
-              .box_min = {0, 0, 0}, .box_max = {10, 10, 10}};
+  BoidsDesc b{.radius = 1.0,
+              .separation_radius = 0.0,
+              .separation = 0.0,
+              .alignment = 0.0,
+              .cohesion = 1.0,
+              .box_min = {0, 0, 0},
+              .box_max = {10, 10, 10}};
   s.forces.push_back(b);
   s.bodies.push_back({.position = {0.1, 5, 5}, .velocity = {0, 1, 0}});
   s.bodies.push_back({.position = {9.9, 5, 5}, .velocity = {0, 1, 0}});
@@ -148,7 +185,8 @@ TEST(Boids, PeriodicNeighboursAcrossAFaceUseTheMinimumImage) {
 }
 
 TEST(Boids, SpeedsStayInBoundsAndCoincidentAgentsGiveNoNaN) {
-  BoidsDesc b{.radius = 1.0, .separation_radius = 0.5, .max_force = 50.0, .min_speed = 0.7, .max_speed = 1.3, .noise = 0.1};
+  BoidsDesc b{
+      .radius = 1.0, .separation_radius = 0.5, .max_force = 50.0, .min_speed = 0.7, .max_speed = 1.3, .noise = 0.1};
   SceneDesc s = flock(b, 500, 6.0);
   for (int i = 0; i < 20; ++i) s.bodies.push_back({.position = {3, 3, 3}});  // coincident, at rest
   auto sys = build_system(s);
@@ -182,19 +220,31 @@ TEST(Boids, TopologicalNeighboursThroughTheKdTree) {
   // k = 1: agent 0 aligns with its nearest neighbour only, however far the
   // others are and however near the radius would put them.
   SceneDesc s;
-  s.forces.push_back(BoidsDesc{.radius = 0.1, .separation_radius = 0.0, .separation = 0.0, .alignment = 1.0,
-                               .cohesion = 0.0, .topological = 1, .boundary = FlockBoundary::Open});
+  s.forces.push_back(BoidsDesc{.radius = 0.1,
+                               .separation_radius = 0.0,
+                               .separation = 0.0,
+                               .alignment = 1.0,
+                               .cohesion = 0.0,
+                               .topological = 1,
+                               .boundary = FlockBoundary::Open});
   s.bodies.push_back({.position = {0, 0, 0}, .velocity = {1, 0, 0}});
-  s.bodies.push_back({.position = {3, 0, 0}, .velocity = {0, 2, 0}});   // nearest (far beyond the radius)
-  s.bodies.push_back({.position = {0, 4, 0}, .velocity = {0, 0, 5}});   // second nearest: ignored
+  s.bodies.push_back({.position = {3, 0, 0}, .velocity = {0, 2, 0}});  // nearest (far beyond the radius)
+  s.bodies.push_back({.position = {0, 4, 0}, .velocity = {0, 0, 5}});  // second nearest: ignored
   const auto a = accelerations(s);
   const std::size_t st = a.size() / 3;
   EXPECT_DOUBLE_EQ(a[0], -1.0);
   EXPECT_DOUBLE_EQ(a[st], 2.0);
   EXPECT_DOUBLE_EQ(a[2 * st], 0.0);
   // And a topological flock orders over time.
-  BoidsDesc b{.radius = 1.0, .separation_radius = 0.0, .separation = 0.0, .alignment = 2.0, .cohesion = 0.0,
-              .min_speed = 1.0, .max_speed = 1.0, .topological = 7, .noise = 0.0};
+  BoidsDesc b{.radius = 1.0,
+              .separation_radius = 0.0,
+              .separation = 0.0,
+              .alignment = 2.0,
+              .cohesion = 0.0,
+              .min_speed = 1.0,
+              .max_speed = 1.0,
+              .topological = 7,
+              .noise = 0.0};
   auto sys = build_system(flock(b, 300, 8.0));
   const double p0 = measures(*sys).polarisation;
   for (int k = 0; k < 400; ++k) sys->step();

@@ -66,7 +66,8 @@ TEST(Cli, NonFiniteStateStopsWithStepIdAndAttribute) {
   // sqrt(1 + (h w)^2) per step until it overflows; v = v + h a overflows
   // first, while x = x + h v is still finite.
   const fs::path out = scratch("blowup");
-  const Result r = run("run " + scene("oscillator") + " --set simulation.integrator=euler --dt 1e3 --steps 1000 --quiet --out " + out.string());
+  const Result r = run("run " + scene("oscillator") +
+                       " --set simulation.integrator=euler --dt 1e3 --steps 1000 --quiet --out " + out.string());
   EXPECT_EQ(r.code, 3);
   EXPECT_HAS(r.output, "non-finite state at step");
   EXPECT_HAS(r.output, "particle id 1");

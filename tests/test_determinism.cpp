@@ -24,7 +24,8 @@ void shrink(SceneDesc& s) {
   for (GeneratorDesc& g : s.generators) {
     if (auto* p = std::get_if<PlummerDesc>(&g)) cap(p->count, 6000);
     if (auto* u = std::get_if<UniformBoxDesc>(&g)) cap(u->count, 6000);
-    if (auto* d = std::get_if<DiskGalaxyDesc>(&g)) cap(d->disk_count, 3000), cap(d->bulge.count, 500), cap(d->halo.count, 1500);
+    if (auto* d = std::get_if<DiskGalaxyDesc>(&g))
+      cap(d->disk_count, 3000), cap(d->bulge.count, 500), cap(d->halo.count, 1500);
     if (auto* pr = std::get_if<GalaxyPairDesc>(&g))
       cap(pr->galaxy.disk_count, 2000), cap(pr->galaxy.bulge.count, 300), cap(pr->galaxy.halo.count, 700);
   }
@@ -62,8 +63,12 @@ TEST(Determinism, LockstepOneVersusManyThreadsEveryStep) {
   s.forces.push_back(UniformFieldDesc{});
   s.forces.push_back(DragDesc{.linear = 0.01, .quadratic = 0.01});
   s.forces.push_back(CentralAttractorDesc{.gm = 3.0, .center = {10, 0, -2}, .softening = 0.1});
-  s.emitters.push_back(EmitterDesc{.rate = 2e6, .shape = EmitShape::Box, .box_min = {-1, -1, -1},
-                                   .box_max = {1, 1, 1}, .cone_angle = 90, .lifetime = 0.01,
+  s.emitters.push_back(EmitterDesc{.rate = 2e6,
+                                   .shape = EmitShape::Box,
+                                   .box_min = {-1, -1, -1},
+                                   .box_max = {1, 1, 1},
+                                   .cone_angle = 90,
+                                   .lifetime = 0.01,
                                    .lifetime_spread = 0.005});
   s.colliders.push_back(PlaneDesc{.point = {0, 0, -0.5}, .restitution = 0.7, .friction = 0.1});
   oneapi::tbb::task_arena one(1), many(4);

@@ -20,8 +20,8 @@ namespace {
 constexpr double kPeriod = 2.0 * std::numbers::pi;  // a = 1, GM = 1
 
 struct OrbitRun {
-  double max_rel_energy = 0.0;   // max |dE/E| over the run
-  std::vector<double> per_orbit; // |dE/E| at the end of each orbit
+  double max_rel_energy = 0.0;    // max |dE/E| over the run
+  std::vector<double> per_orbit;  // |dE/E| at the end of each orbit
   StepCounters counters{};
 };
 
@@ -57,9 +57,8 @@ TEST(Extreme, KeplerNearParabolicAdaptiveKeepsEnergy) {
     for (std::size_t k = 0; k < r.per_orbit.size(); ++k)
       EXPECT_LT(r.per_orbit[k], 1e-6 * static_cast<double>(k + 1)) << m << " orbit " << k + 1;
     EXPECT_LT(r.max_rel_energy, 1e-6 * 5) << m;
-    std::printf("%s e=0.99 rtol 1e-10: max |dE/E| %.3g over 5 orbits, %lld steps, %lld rejected\n", m,
-                r.max_rel_energy, static_cast<long long>(r.counters.accepted),
-                static_cast<long long>(r.counters.rejected));
+    std::printf("%s e=0.99 rtol 1e-10: max |dE/E| %.3g over 5 orbits, %lld steps, %lld rejected\n", m, r.max_rel_energy,
+                static_cast<long long>(r.counters.accepted), static_cast<long long>(r.counters.rejected));
   }
 }
 

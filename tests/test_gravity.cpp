@@ -99,7 +99,8 @@ TEST(Gravity, MixedPrecisionMeetsTheAccuracyBars) {
   EXPECT_LE(quantile(e, 0.99), 3e-3);
   // theta = 0 opens every cell: what is left is the single-precision
   // round-off of the pair sums, ~1e-6.
-  const auto exact = relative_errors(*sys, evaluate(*sys, BarnesHutGravity({.theta = 0.0, .precision = GravityPrecision::Mixed})), ref);
+  const auto exact = relative_errors(
+      *sys, evaluate(*sys, BarnesHutGravity({.theta = 0.0, .precision = GravityPrecision::Mixed})), ref);
   EXPECT_LT(quantile(exact, 0.99), 1e-5);
   const auto exact_d = relative_errors(*sys, evaluate(*sys, BarnesHutGravity({.theta = 0.0})), ref);
   EXPECT_LT(quantile(exact_d, 0.99), 1e-13);
@@ -121,7 +122,7 @@ TEST(Gravity, DirectTwoBodiesIsNewtonExactly) {
   s.forces.push_back(GravityDesc{.solver = GravitySolver::Direct, .G = 2.0, .softening = 0.0});
   auto sys = build_system(s);
   const Field f = evaluate(*sys, *sys->kernels()[0]);
-  EXPECT_DOUBLE_EQ(f.a[0], 2.0 * 5.0 / 4.0);   // toward +x
+  EXPECT_DOUBLE_EQ(f.a[0], 2.0 * 5.0 / 4.0);  // toward +x
   EXPECT_DOUBLE_EQ(f.a[1], -2.0 * 3.0 / 4.0);
   const ForceState fs{sys->store(), sys->store().vec(Attr::Position), sys->store().vec(Attr::Velocity), 0.0};
   EXPECT_DOUBLE_EQ(sys->kernels()[0]->potential(fs), -2.0 * 3.0 * 5.0 / 2.0);
@@ -131,13 +132,15 @@ TEST(Gravity, DirectConservesMomentumAndPotentialIsThePairSum) {
   SceneDesc s;
   s.forces.push_back(GravityDesc{.solver = GravitySolver::Direct, .softening = 0.05});
   for (int i = 0; i < 200; ++i)
-    s.bodies.push_back({.position = {std::sin(1.3 * i), std::cos(0.7 * i), std::sin(0.3 * i * i)}, .mass = 1.0 + (i % 7)});
+    s.bodies.push_back(
+        {.position = {std::sin(1.3 * i), std::cos(0.7 * i), std::sin(0.3 * i * i)}, .mass = 1.0 + (i % 7)});
   auto sys = build_system(s);
   const ParticleStore& st = sys->store();
   const Field f = evaluate(*sys, *sys->kernels()[0]);
   double p[3] = {0, 0, 0}, scale = 0;
   for (std::size_t i = 0; i < st.size(); ++i)
-    for (int c = 0; c < 3; ++c) p[c] += st.mass(i) * f.a[c * st.stride() + i], scale += std::abs(st.mass(i) * f.a[c * st.stride() + i]);
+    for (int c = 0; c < 3; ++c)
+      p[c] += st.mass(i) * f.a[c * st.stride() + i], scale += std::abs(st.mass(i) * f.a[c * st.stride() + i]);
   for (double v : p) EXPECT_LT(std::abs(v), 1e-14 * scale);
   double brute = 0;
   const double* x = st.vec(Attr::Position);

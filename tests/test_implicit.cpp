@@ -46,7 +46,8 @@ TEST(Jacobian, SpringsStretchedMatchFiniteDifferences) {
   s.bodies.push_back({.position = {1.3, 0.2, -0.1}, .velocity = {-0.1, 0.4, 0.0}, .mass = 2.0});
   s.bodies.push_back({.position = {0.5, 1.4, 0.3}, .pinned = true});
   // Stretched (length > rest) and undamped in x: the exact Jacobian.
-  s.forces.push_back(SpringsDesc{.stiffness = 7.0, .damping = 0.0, .rest_length = 0.8, .pairs = {{0, 1}, {1, 2}, {0, 2}}});
+  s.forces.push_back(
+      SpringsDesc{.stiffness = 7.0, .damping = 0.0, .rest_length = 0.8, .pairs = {{0, 1}, {1, 2}, {0, 2}}});
   check_jacobian(s, 1e-7);
   // Damping: its velocity derivative is exact; its position derivative is
   // the documented omission, so vary velocities only.
@@ -147,8 +148,8 @@ TEST(BackwardEuler, ClothWithLargeStepsKeepsPinsAndStaysBounded) {
   s.system.dt = 1.0 / 60;
   s.system.integrator = "backward-euler";
   s.system.uniform_mass = 0.005;
-  s.generators.push_back(ClothDesc{.count = 12, .stiffness = 5000, .shear_stiffness = 500, .bend_stiffness = 50,
-                                   .damping = 2.0});
+  s.generators.push_back(
+      ClothDesc{.count = 12, .stiffness = 5000, .shear_stiffness = 500, .bend_stiffness = 50, .damping = 2.0});
   s.forces.push_back(UniformFieldDesc{});
   auto sys = build_system(s);
   const ParticleStore& st = sys->store();
@@ -220,8 +221,8 @@ TEST(IntegratorDeterminism, BackwardEulerAndDopri5SameBitsAcrossThreadCounts) {
       s.system.integrator = m;
       s.system.threads = threads[k];
       s.system.uniform_mass = 0.005;
-      s.generators.push_back(ClothDesc{.count = 70, .stiffness = 500, .shear_stiffness = 50, .bend_stiffness = 5,
-                                       .damping = 0.5});
+      s.generators.push_back(
+          ClothDesc{.count = 70, .stiffness = 500, .shear_stiffness = 50, .bend_stiffness = 5, .damping = 0.5});
       s.forces.push_back(UniformFieldDesc{});
       s.forces.push_back(DragDesc{.linear = 0.01, .quadratic = 0.001});
       auto sys = build_system(s);

@@ -8,7 +8,9 @@
 namespace partix {
 namespace {
 
-double radius(const ParticleSet& p, std::size_t i) { return std::sqrt(p.x[i] * p.x[i] + p.y[i] * p.y[i] + p.z[i] * p.z[i]); }
+double radius(const ParticleSet& p, std::size_t i) {
+  return std::sqrt(p.x[i] * p.x[i] + p.y[i] * p.y[i] + p.z[i] * p.z[i]);
+}
 
 TEST(InitialConditions, PlummerHalfMassRadiusAndCentreOfMassFrame) {
   const PlummerDesc d{.count = 20000};

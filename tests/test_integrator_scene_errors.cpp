@@ -20,17 +20,20 @@ std::string error_of(const std::string& text) {
 
 TEST(IntegratorSceneErrors, AdaptiveKeys) {
   const std::string head = "[simulation]\nintegrator = \"dopri5\"\n[simulation.adaptive]\n";
-  EXPECT_HAS(error_of(head + "rtol = 0\n"), "bad.toml:4:8: key 'simulation.adaptive.rtol': expected a number in (0, 1), got 0");
+  EXPECT_HAS(error_of(head + "rtol = 0\n"),
+             "bad.toml:4:8: key 'simulation.adaptive.rtol': expected a number in (0, 1), got 0");
   EXPECT_HAS(error_of(head + "rtol = \"tight\"\n"), "'simulation.adaptive.rtol': expected a number");
   EXPECT_HAS(error_of(head + "atol = -1e-9\n"), "'simulation.adaptive.atol': expected a number >= 0");
-  EXPECT_HAS(error_of(head + "controller = \"pid\"\n"), "'simulation.adaptive.controller': expected one of \"pi\", \"integral\"");
+  EXPECT_HAS(error_of(head + "controller = \"pid\"\n"),
+             "'simulation.adaptive.controller': expected one of \"pi\", \"integral\"");
   EXPECT_HAS(error_of(head + "safety = 1.5\n"), "'simulation.adaptive.safety': expected a number in (0, 1]");
   EXPECT_HAS(error_of(head + "factor_min = 1\n"), "'simulation.adaptive.factor_min'");
   EXPECT_HAS(error_of(head + "factor_max = 0.5\n"), "'simulation.adaptive.factor_max': expected a number > 1");
   EXPECT_HAS(error_of(head + "max_rejections = 0\n"), "'simulation.adaptive.max_rejections'");
   EXPECT_HAS(error_of(head + "base = \"dopri5\"\n"), "'simulation.adaptive.base': expected one of \"euler\"");
   EXPECT_HAS(error_of(head + "richardson = 1\n"), "'simulation.adaptive.richardson': expected true or false");
-  EXPECT_HAS(error_of(head + "tolerance = 1e-6\n"), "bad.toml:4:13: key 'simulation.adaptive.tolerance': unknown key (known keys here: atol, base");
+  EXPECT_HAS(error_of(head + "tolerance = 1e-6\n"),
+             "bad.toml:4:13: key 'simulation.adaptive.tolerance': unknown key (known keys here: atol, base");
   EXPECT_EQ(error_of(head + "rtol = 1e-10\natol = 1e-12\ncontroller = \"integral\"\nbase = \"leapfrog\"\n"), "");
 }
 

@@ -48,8 +48,7 @@ TEST_P(ConvergenceOrder, MatchesTheory) {
 
 INSTANTIATE_TEST_SUITE_P(Integrators, ConvergenceOrder,
                          ::testing::Values(OrderCase{"euler", 1}, OrderCase{"semi-implicit-euler", 1},
-                                           OrderCase{"midpoint", 2}, OrderCase{"rk4", 4},
-                                           OrderCase{"leapfrog", 2}),
+                                           OrderCase{"midpoint", 2}, OrderCase{"rk4", 4}, OrderCase{"leapfrog", 2}),
                          [](const auto& param_info) {
                            std::string n = param_info.param.method;
                            for (char& ch : n)

@@ -83,13 +83,13 @@ TEST(Kernels, SpringsForceIsMinusGradientAndObeysNewtonsThirdLaw) {
 TEST(Kernels, SpringDampingActsAlongTheAxisOnly) {
   ParticleStore s;
   s.add(2);
-  s.component(Attr::Position, 0)[1] = 2.0;        // axis along x, at rest length
-  s.component(Attr::Velocity, 0)[1] = 3.0;        // separating at 3
-  s.component(Attr::Velocity, 1)[1] = 7.0;        // sliding sideways: no damping
+  s.component(Attr::Position, 0)[1] = 2.0;  // axis along x, at rest length
+  s.component(Attr::Velocity, 0)[1] = 3.0;  // separating at 3
+  s.component(Attr::Velocity, 1)[1] = 7.0;  // sliding sideways: no damping
   Springs k({{0, 1, 2.0, 100.0, 0.5}});
   std::vector<double> a(s.vec_len(), 0.0);
   k.accumulate({s, s.vec(Attr::Position), s.vec(Attr::Velocity), 0.0}, a.data());
-  EXPECT_DOUBLE_EQ(a[0], 0.5 * 3.0);   // pulled toward 1 by kd * rate
+  EXPECT_DOUBLE_EQ(a[0], 0.5 * 3.0);  // pulled toward 1 by kd * rate
   EXPECT_DOUBLE_EQ(a[1], -0.5 * 3.0);
   EXPECT_EQ(a[s.stride() + 1], 0.0);
 }
@@ -114,8 +114,7 @@ TEST(Kernels, DragLinearAndQuadratic) {
   for (std::size_t i = 0; i < 8; ++i) {
     const double* v = b.store.vec(Attr::Velocity);
     const double speed = std::sqrt(v[i] * v[i] + v[st + i] * v[st + i] + v[2 * st + i] * v[2 * st + i]);
-    for (int c = 0; c < 3; ++c)
-      EXPECT_NEAR(b.ax(i, c), -(0.3 + 0.2 * speed) * v[c * st + i] / b.store.mass(i), 1e-14);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(b.ax(i, c), -(0.3 + 0.2 * speed) * v[c * st + i] / b.store.mass(i), 1e-14);
   }
 }
 

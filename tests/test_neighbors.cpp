@@ -70,8 +70,9 @@ std::size_t expect_all_match(const Points& p, double r, const PeriodicBox& box =
     nb.update(v, false);
     EXPECT_EQ(ref, collect(p.n, [&](std::size_t i, auto&& f) { nb.for_each(v, i, r, f); })) << method_name(m);
   }
-  Neighbors verlet(NeighborDesc{.method = NeighborMethod::Grid, .reorder_every = 0, .skin = 0.3 * r, .verlet_list = true},
-                   needs, false);
+  Neighbors verlet(
+      NeighborDesc{.method = NeighborMethod::Grid, .reorder_every = 0, .skin = 0.3 * r, .verlet_list = true}, needs,
+      false);
   verlet.update(v, false);
   EXPECT_EQ(ref, collect(p.n, [&](std::size_t i, auto&& f) { verlet.for_each(v, i, r, f); })) << "verlet";
   return total(ref);
@@ -127,7 +128,7 @@ TEST(Neighbors, TinySystems) {
   Points two = test::make_points(2);
   two.set(0, 0, 0, 0);
   two.set(1, 0, 0.5, 0);
-  EXPECT_EQ(expect_all_match(two, 0.5), 2u);   // exactly r apart
+  EXPECT_EQ(expect_all_match(two, 0.5), 2u);  // exactly r apart
   EXPECT_EQ(expect_all_match(two, 0.49), 0u);
 }
 
@@ -153,8 +154,10 @@ TEST(Neighbors, PeriodicBoxWithPointsOnFaces) {
   // Points exactly on the low and high faces, edges and corners.
   for (std::size_t i = 0; i < 200; ++i) {
     const double a = i % 2 ? 0.0 : 1.0, b = (i / 2) % 2 ? 0.0 : 1.0;
-    if (i < 100) p.set(i, a, p.x[p.n + i], p.x[2 * p.n + i]);
-    else p.set(i, a, b, i % 7 ? p.x[2 * p.n + i] : a);
+    if (i < 100)
+      p.set(i, a, p.x[p.n + i], p.x[2 * p.n + i]);
+    else
+      p.set(i, a, b, i % 7 ? p.x[2 * p.n + i] : a);
   }
   const PeriodicBox box{{0, 0, 0}, {1, 1, 1}, {true, true, true}};
   const double r = test::radius_for_mean(2000, 30);
@@ -172,7 +175,8 @@ TEST(Neighbors, PeriodicBoxWithPointsOnFaces) {
 
 Hits brute_nearest(const Points& p, int k, const PeriodicBox& box) {
   const PointsView v = p.view();
-  return collect(p.n, [&](std::size_t i, auto&& f) { brute_force_nearest(v, i, k, box, f); }, false);
+  return collect(
+      p.n, [&](std::size_t i, auto&& f) { brute_force_nearest(v, i, k, box, f); }, false);
 }
 
 void expect_nearest_match(const Points& p, int k, const PeriodicBox& box = {}) {
@@ -181,7 +185,9 @@ void expect_nearest_match(const Points& p, int k, const PeriodicBox& box = {}) {
   tree.build(v, box);
   const Hits ref = brute_nearest(p, k, box);
   // Order matters here: (d2, j) ascending.
-  EXPECT_EQ(ref, collect(p.n, [&](std::size_t i, auto&& f) { tree.for_each_nearest(v, i, k, f); }, false)) << "k " << k;
+  EXPECT_EQ(ref, collect(
+                     p.n, [&](std::size_t i, auto&& f) { tree.for_each_nearest(v, i, k, f); }, false))
+      << "k " << k;
   for (const auto& h : ref) EXPECT_EQ(h.size(), std::min<std::size_t>(k, p.n ? p.n - 1 : 0));
 }
 
@@ -217,7 +223,8 @@ TEST(Neighbors, SameResultsWithOneAndTwoThreads) {
       const PeriodicBox box{{0, 0, 0}, {1, 1, 1}, {periodic, periodic, periodic}};
       g.build(v, r, box);
       out.first.assign(g.order().begin(), g.order().end());
-      out.second = collect(p.n, [&](std::size_t i, auto&& f) { g.for_each_neighbor(v, i, r, f); }, false);
+      out.second = collect(
+          p.n, [&](std::size_t i, auto&& f) { g.for_each_neighbor(v, i, r, f); }, false);
     });
     return out;
   };
@@ -274,7 +281,8 @@ TEST(Neighbors, SkinPolicies) {
   Points p = test::uniform_cube(2000, 14);
   const double r = 0.08;
   const NeighborNeeds needs{.radius = r, .k = 0, .box = {}};
-  Neighbors verlet({.method = NeighborMethod::Grid, .reorder_every = 0, .skin = 0.02, .verlet_list = true}, needs, false);
+  Neighbors verlet({.method = NeighborMethod::Grid, .reorder_every = 0, .skin = 0.02, .verlet_list = true}, needs,
+                   false);
   EXPECT_TRUE(verlet.update(p.view(), false));
   EXPECT_FALSE(verlet.update(p.view(), false));  // nobody moved
   // Move everyone by less than skin / 2: the list is kept and still exact.
@@ -286,7 +294,8 @@ TEST(Neighbors, SkinPolicies) {
   p.x[7] += 0.0111;
   EXPECT_TRUE(verlet.update(p.view(), false));
   EXPECT_EQ(verlet.builds(), 2);
-  Neighbors tree({.method = NeighborMethod::KdTree, .reorder_every = 0, .skin = 0.02, .verlet_list = false}, needs, false);
+  Neighbors tree({.method = NeighborMethod::KdTree, .reorder_every = 0, .skin = 0.02, .verlet_list = false}, needs,
+                 false);
   EXPECT_TRUE(tree.update(v, false));
   for (std::size_t i = 0; i < p.n; ++i) p.x[p.n + i] -= 0.009 * std::cos(static_cast<double>(i));
   EXPECT_FALSE(tree.update(v, false));

@@ -48,7 +48,10 @@ class SoftRepulsion final : public ForceKernel {
     last_counts_.clear();
     for (std::size_t i = 0; i < s.n(); ++i) last_counts_[s.store.ids()[i]] = count[i];
   }
-  void on_reindex(std::span<const std::uint32_t> old_index, std::size_t) override { ++reindexed_; reindex_size_ = old_index.size(); }
+  void on_reindex(std::span<const std::uint32_t> old_index, std::size_t) override {
+    ++reindexed_;
+    reindex_size_ = old_index.size();
+  }
 
   mutable std::map<std::uint64_t, std::uint32_t> last_counts_{};
   int reindexed_ = 0;
@@ -151,14 +154,14 @@ std::pair<std::uint64_t, double> run_hash(int threads, NeighborMethod m, int k, 
 
 TEST(NeighborsInSystem, SameBitsWithOneAndTwoThreads) {
   const PeriodicBox box{{0, 0, 0}, {1, 1, 1}, {true, true, true}};
-  for (auto [m, k, periodic, verlet] : {std::tuple{NeighborMethod::Grid, 0, false, false},
-                                        std::tuple{NeighborMethod::Grid, 0, true, false},
-                                        std::tuple{NeighborMethod::Grid, 0, false, true},
-                                        std::tuple{NeighborMethod::KdTree, 0, true, false},
-                                        std::tuple{NeighborMethod::Auto, 7, true, false}}) {
+  for (auto [m, k, periodic, verlet] :
+       {std::tuple{NeighborMethod::Grid, 0, false, false}, std::tuple{NeighborMethod::Grid, 0, true, false},
+        std::tuple{NeighborMethod::Grid, 0, false, true}, std::tuple{NeighborMethod::KdTree, 0, true, false},
+        std::tuple{NeighborMethod::Auto, 7, true, false}}) {
     const PeriodicBox b = periodic ? box : PeriodicBox{};
     const auto one = run_hash(1, m, k, b, verlet);
-    EXPECT_EQ(one.first, run_hash(2, m, k, b, verlet).first) << method_name(m) << " k " << k << " periodic " << periodic;
+    EXPECT_EQ(one.first, run_hash(2, m, k, b, verlet).first)
+        << method_name(m) << " k " << k << " periodic " << periodic;
     EXPECT_GT(one.second, 1e-4);
   }
 }
@@ -195,11 +198,14 @@ TEST(NeighborsInSystem, SceneKeysAreValidated) {
   EXPECT_HAS(error_of("[simulation]\nneighbors = 3\n"), "key 'simulation.neighbors'");
   EXPECT_HAS(error_of("[simulation]\nreorder_every = -1\n"), "bad.toml:2:17: key 'simulation.reorder_every'");
   EXPECT_HAS(error_of("[simulation]\nreorder_every = 2.5\n"), "expected an integer");
-  EXPECT_HAS(error_of("[simulation]\nneighbor_skin = -0.1\n"), "key 'simulation.neighbor_skin': expected a number >= 0");
+  EXPECT_HAS(error_of("[simulation]\nneighbor_skin = -0.1\n"),
+             "key 'simulation.neighbor_skin': expected a number >= 0");
   EXPECT_HAS(error_of("[simulation]\nverlet_list = 1\n"), "key 'simulation.verlet_list': expected true or false");
-  EXPECT_HAS(error_of("[simulation]\nverlet_list = true\n"), "key 'simulation.verlet_list': a Verlet list needs neighbor_skin > 0");
+  EXPECT_HAS(error_of("[simulation]\nverlet_list = true\n"),
+             "key 'simulation.verlet_list': a Verlet list needs neighbor_skin > 0");
   EXPECT_HAS(error_of("[simulation]\nneighbour = \"grid\"\n"), "'simulation.neighbour': unknown key");
-  const SceneDesc s = parse_scene("[simulation]\nneighbors = \"kdtree\"\nreorder_every = 0\nneighbor_skin = 0.1\n", "ok.toml");
+  const SceneDesc s =
+      parse_scene("[simulation]\nneighbors = \"kdtree\"\nreorder_every = 0\nneighbor_skin = 0.1\n", "ok.toml");
   EXPECT_EQ(s.system.neighbors.method, NeighborMethod::KdTree);
   EXPECT_EQ(s.system.neighbors.reorder_every, 0);
   EXPECT_EQ(s.system.neighbors.skin, 0.1);

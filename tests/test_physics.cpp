@@ -18,8 +18,12 @@ TEST(Physics, HangingChainStaticSagMatchesEquilibrium) {
   s.system.dt = 1e-3;
   s.system.integrator = "semi-implicit-euler";
   s.system.uniform_mass = m;
-  s.generators.push_back(RopeDesc{.count = n, .start = {0, 0, 0}, .end = {0, 0, -spacing * (n - 1)},
-                                  .stiffness = ks, .damping = 2.0, .pin_start = true});
+  s.generators.push_back(RopeDesc{.count = n,
+                                  .start = {0, 0, 0},
+                                  .end = {0, 0, -spacing * (n - 1)},
+                                  .stiffness = ks,
+                                  .damping = 2.0,
+                                  .pin_start = true});
   s.forces.push_back(UniformFieldDesc{.g = {0, 0, -g}});
   s.forces.push_back(DragDesc{.linear = 0.05});
   auto sys = build_system(s);
@@ -39,8 +43,8 @@ SceneDesc fountain(double rate, double lifetime, double dt) {
   SceneDesc s;
   s.system.dt = dt;
   s.system.integrator = "semi-implicit-euler";
-  s.emitters.push_back(EmitterDesc{.rate = rate, .shape = EmitShape::Sphere, .radius = 0.1, .speed = 5.0,
-                                   .cone_angle = 20.0, .lifetime = lifetime});
+  s.emitters.push_back(EmitterDesc{
+      .rate = rate, .shape = EmitShape::Sphere, .radius = 0.1, .speed = 5.0, .cone_angle = 20.0, .lifetime = lifetime});
   s.forces.push_back(UniformFieldDesc{});
   s.colliders.push_back(PlaneDesc{});
   return s;

@@ -54,13 +54,15 @@ TEST(SceneErrors, MissingRequiredFields) {
   EXPECT_HAS(error_of("[[bodies]]\nvelocity = [0,0,0]\n"),
              "bad.toml:1:1: key 'bodies[0].position': missing required key");
   EXPECT_HAS(error_of("[[forces]]\ngm = 1.0\n"), "key 'forces[0].type': missing required key");
-  EXPECT_HAS(error_of("[[forces]]\ntype = \"springs\"\npairs = [[0, 1]]\n"), "'forces[0].stiffness': missing required key");
+  EXPECT_HAS(error_of("[[forces]]\ntype = \"springs\"\npairs = [[0, 1]]\n"),
+             "'forces[0].stiffness': missing required key");
   EXPECT_HAS(error_of("[[forces]]\ntype = \"central\"\n"), "'forces[0].gm': missing required key");
   EXPECT_HAS(error_of("[[emitters]]\nspeed = 1\n"), "'emitters[0].rate': missing required key");
 }
 
 TEST(SceneErrors, SpringPairsMustNameParticles) {
-  const std::string m = error_of("[[bodies]]\nposition = [0,0,0]\n[[forces]]\ntype = \"springs\"\nstiffness = 1\npairs = [[0, 1]]\n");
+  const std::string m =
+      error_of("[[bodies]]\nposition = [0,0,0]\n[[forces]]\ntype = \"springs\"\nstiffness = 1\npairs = [[0, 1]]\n");
   EXPECT_HAS(m, "bad.toml:3:1: key 'forces[0].pairs'");
   EXPECT_HAS(m, "pair [0, 1]");
   EXPECT_HAS(error_of("[[forces]]\ntype = \"springs\"\nstiffness = 1\npairs = [[0, -1]]\n"), "indices >= 0");
@@ -69,25 +71,32 @@ TEST(SceneErrors, SpringPairsMustNameParticles) {
 TEST(SceneErrors, GravityAndGalaxyKeys) {
   EXPECT_HAS(error_of("[[forces]]\ntype = \"gravity\"\ntheta = 1.5\n"),
              "bad.toml:3:9: key 'forces[0].theta': expected a number in [0, 1.15], got 1.5");
-  EXPECT_HAS(error_of("[[forces]]\ntype = \"gravity\"\nsolver = \"fmm\"\n"), "expected one of \"barnes-hut\", \"direct\"");
-  EXPECT_HAS(error_of("[[forces]]\ntype = \"gravity\"\nsoftening = -0.1\n"), "'forces[0].softening': expected a number >= 0");
-  EXPECT_HAS(error_of("[[forces]]\ntype = \"gravity\"\nleaf_size = 0\n"), "'forces[0].leaf_size': expected an integer in [1, 1024]");
+  EXPECT_HAS(error_of("[[forces]]\ntype = \"gravity\"\nsolver = \"fmm\"\n"),
+             "expected one of \"barnes-hut\", \"direct\"");
+  EXPECT_HAS(error_of("[[forces]]\ntype = \"gravity\"\nsoftening = -0.1\n"),
+             "'forces[0].softening': expected a number >= 0");
+  EXPECT_HAS(error_of("[[forces]]\ntype = \"gravity\"\nleaf_size = 0\n"),
+             "'forces[0].leaf_size': expected an integer in [1, 1024]");
   EXPECT_HAS(error_of("[[forces]]\ntype = \"gravity\"\nG = 0\n"), "'forces[0].G': expected a number > 0");
-  EXPECT_HAS(error_of("[[generators]]\ntype = \"plummer\"\ncount = 0\n"), "'generators[0].count': expected an integer in [1,");
+  EXPECT_HAS(error_of("[[generators]]\ntype = \"plummer\"\ncount = 0\n"),
+             "'generators[0].count': expected an integer in [1,");
   EXPECT_HAS(error_of("[[generators]]\ntype = \"plummer\"\nradius = 1\n"), "'generators[0].radius': unknown key");
   EXPECT_HAS(error_of("[[generators]]\ntype = \"disk_galaxy\"\nbulge_count = 10\n"),
              "'generators[0].bulge_mass': a component needs both a count > 0 and a mass > 0");
-  EXPECT_HAS(error_of("[[generators]]\ntype = \"disk_galaxy\"\nhalo_profile = \"nfw\"\n"), "expected one of \"hernquist\", \"plummer\"");
+  EXPECT_HAS(error_of("[[generators]]\ntype = \"disk_galaxy\"\nhalo_profile = \"nfw\"\n"),
+             "expected one of \"hernquist\", \"plummer\"");
   EXPECT_HAS(error_of("[[generators]]\ntype = \"disk_galaxy\"\ndispersion = 1\n"), "in [0, 1)");
   EXPECT_HAS(error_of("[[generators]]\ntype = \"galaxy_pair\"\npericenter = 5\nseparation = 2\n"),
              "'generators[0].separation': expected a number >= 5");
-  EXPECT_HAS(error_of("[[generators]]\ntype = \"galaxy_pair\"\nspin2 = [0, 0, 0]\n"), "'generators[0].spin2': expected a non-zero axis");
+  EXPECT_HAS(error_of("[[generators]]\ntype = \"galaxy_pair\"\nspin2 = [0, 0, 0]\n"),
+             "'generators[0].spin2': expected a non-zero axis");
 }
 
 TEST(SceneErrors, BoidsAndFlockKeys) {
   const std::string boids = "[[forces]]\ntype = \"boids\"\n";
   EXPECT_HAS(error_of(boids + "radius = 0\n"), "bad.toml:3:10: key 'forces[0].radius': expected a number > 0, got 0");
-  EXPECT_HAS(error_of(boids + "radius = 1\nseparation_radius = 2\n"), "'forces[0].separation_radius': expected a number in [0, 1]");
+  EXPECT_HAS(error_of(boids + "radius = 1\nseparation_radius = 2\n"),
+             "'forces[0].separation_radius': expected a number in [0, 1]");
   EXPECT_HAS(error_of(boids + "fov_angle = 200\n"), "'forces[0].fov_angle': expected a number in (0, 180]");
   EXPECT_HAS(error_of(boids + "min_speed = 2\nmax_speed = 1\n"), "'forces[0].max_speed': expected a number >= 2");
   EXPECT_HAS(error_of(boids + "noise = 1.5\n"), "'forces[0].noise': expected a number in [0, 1]");
@@ -96,9 +105,12 @@ TEST(SceneErrors, BoidsAndFlockKeys) {
   EXPECT_HAS(error_of(boids + "radius = 3\nbox_max = [5, 10, 10]\n"), "at least twice the interaction radius");
   EXPECT_HAS(error_of(boids + "topological = -1\n"), "'forces[0].topological': expected an integer in [0, 1000]");
   EXPECT_HAS(error_of(boids + "cohesion = \"strong\"\n"), "expected a number >= 0, got \"strong\"");
-  EXPECT_HAS(error_of("[[generators]]\ntype = \"uniform_box\"\ncount = 0\n"), "'generators[0].count': expected an integer in [1,");
-  EXPECT_HAS(error_of("[[generators]]\ntype = \"uniform_box\"\nmin = [1, 0, 0]\nmax = [0, 1, 1]\n"), "'generators[0].max'");
-  EXPECT_HAS(error_of("[[generators]]\ntype = \"uniform_box\"\nspeed = -1\n"), "'generators[0].speed': expected a number >= 0");
+  EXPECT_HAS(error_of("[[generators]]\ntype = \"uniform_box\"\ncount = 0\n"),
+             "'generators[0].count': expected an integer in [1,");
+  EXPECT_HAS(error_of("[[generators]]\ntype = \"uniform_box\"\nmin = [1, 0, 0]\nmax = [0, 1, 1]\n"),
+             "'generators[0].max'");
+  EXPECT_HAS(error_of("[[generators]]\ntype = \"uniform_box\"\nspeed = -1\n"),
+             "'generators[0].speed': expected a number >= 0");
 }
 
 TEST(SceneErrors, TomlSyntaxError) {

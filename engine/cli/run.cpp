@@ -42,7 +42,8 @@ void write_profile(const System& sys, const std::string& dir, bool print) {
   if (print) std::fprintf(stderr, "%-22s %10s %12s\n", "phase", "calls", "total_s");
   for (const auto& e : sys.profile().entries()) {
     std::fprintf(f, "%s,%lld,%.9g\n", e.name.c_str(), static_cast<long long>(e.calls), e.total_s);
-    if (print) std::fprintf(stderr, "%-22s %10lld %12.6f\n", e.name.c_str(), static_cast<long long>(e.calls), e.total_s);
+    if (print)
+      std::fprintf(stderr, "%-22s %10lld %12.6f\n", e.name.c_str(), static_cast<long long>(e.calls), e.total_s);
   }
   std::fclose(f);
 }
@@ -54,7 +55,8 @@ void write_counters(const System& sys, const std::string& dir, bool print) {
   const std::string path = dir + "/counters.csv";
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) throw std::runtime_error(path + ": cannot open for writing");
-  std::fputs("integrator,accepted,rejected,evaluations,jacobian_products,newton_iterations,cg_iterations,cg_unconverged\n", f);
+  std::fputs(
+      "integrator,accepted,rejected,evaluations,jacobian_products,newton_iterations,cg_iterations,cg_unconverged\n", f);
   std::fprintf(f, "%s,%lld,%lld,%lld,%lld,%lld,%lld,%lld\n", std::string(sys.integrator().name()).c_str(),
                static_cast<long long>(c.accepted), static_cast<long long>(c.rejected),
                static_cast<long long>(c.evaluations), static_cast<long long>(c.jacobian_products),
@@ -98,7 +100,8 @@ int run_scene(const RunOptions& o) {
     limit = std::make_unique<oneapi::tbb::global_control>(oneapi::tbb::global_control::max_allowed_parallelism,
                                                           static_cast<std::size_t>(scene.system.threads));
 
-  auto diag = scene.output.diagnostics_every > 0 ? std::make_unique<DiagnosticsWriter>(dir + "/diagnostics.csv") : nullptr;
+  auto diag =
+      scene.output.diagnostics_every > 0 ? std::make_unique<DiagnosticsWriter>(dir + "/diagnostics.csv") : nullptr;
   const std::int64_t diag_every = scene.output.diagnostics_every, snap_every = scene.output.snapshot_every;
   const std::int64_t total = scene.steps;
   sys->add_observer([&](System& s) {

@@ -49,9 +49,7 @@ std::size_t scratch_class(Attr a) {
 
 }  // namespace
 
-ParticleStore::ParticleStore() {
-  allocate(kCoreAttrs);
-}
+ParticleStore::ParticleStore() { allocate(kCoreAttrs); }
 
 std::size_t ParticleStore::column_bytes(Attr a, std::size_t stride) const {
   const AttrInfo info = attr_info(a);

@@ -45,10 +45,14 @@ std::string Boids::describe() const {
   std::snprintf(buf, sizeof buf,
                 "boids: %dD, %s neighbours, weights separation %g (r %g) alignment %g cohesion %g, fov cos %g, "
                 "max force %g, speed [%g, %g], noise %g, %s",
-                d_.dimensions, d_.topological > 0 ? (std::to_string(d_.topological) + " nearest").c_str() : ("r = " + std::to_string(d_.radius)).c_str(),
+                d_.dimensions,
+                d_.topological > 0 ? (std::to_string(d_.topological) + " nearest").c_str()
+                                   : ("r = " + std::to_string(d_.radius)).c_str(),
                 d_.separation, d_.separation_radius, d_.alignment, d_.cohesion, d_.fov_cos, d_.max_force, d_.min_speed,
                 d_.max_speed, d_.noise,
-                d_.boundary == FlockBoundary::Periodic ? "periodic box" : d_.boundary == FlockBoundary::Walls ? "soft walls" : "open space");
+                d_.boundary == FlockBoundary::Periodic ? "periodic box"
+                : d_.boundary == FlockBoundary::Walls  ? "soft walls"
+                                                       : "open space");
   return buf;
 }
 
@@ -157,7 +161,6 @@ bool Boids::constrain(ParticleStore& store, std::int64_t step) const {
       }
       const double clamped = std::clamp(speed, d_.min_speed, d_.max_speed);
       for (int c = 0; c < 3; ++c) v[c * st + i] = u[c] * (clamped / speed);
-
     }
   });
   return true;

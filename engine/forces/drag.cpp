@@ -35,8 +35,7 @@ void Drag::jacobian_product(const ForceState& s, const double*, const double* uv
       const double speed = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
       const double inv_m = 1.0 / s.mass(i);
       const double along = speed > 0.0 ? d_.quadratic * (v[0] * u[0] + v[1] * u[1] + v[2] * u[2]) / speed : 0.0;
-      for (int c = 0; c < 3; ++c)
-        out[c * st + i] -= inv_m * ((d_.linear + d_.quadratic * speed) * u[c] + along * v[c]);
+      for (int c = 0; c < 3; ++c) out[c * st + i] -= inv_m * ((d_.linear + d_.quadratic * speed) * u[c] + along * v[c]);
     }
   });
 }

@@ -67,7 +67,8 @@ FlockMeasures measure_flock(const ParticleStore& store, const PeriodicBox& box, 
   std::vector<double> nn(n, 0.0);
   parallel_for(n, 256, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i)
-      tree.for_each_nearest(pts, i, 1, [&](std::uint32_t, double, double, double, double d2) { nn[i] = std::sqrt(d2); });
+      tree.for_each_nearest(pts, i, 1,
+                            [&](std::uint32_t, double, double, double, double d2) { nn[i] = std::sqrt(d2); });
   });
   m.mean_nn_distance = deterministic_sum(n, [&](std::size_t i) { return nn[i]; }) * inv_n;
   Components comp(n);

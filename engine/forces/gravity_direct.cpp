@@ -1,8 +1,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "partix/core/parallel.hpp"
 #include "gravity_sums.hpp"
+#include "partix/core/parallel.hpp"
 #include "partix/forces/gravity.hpp"
 
 namespace partix {
@@ -30,7 +30,8 @@ void direct(const ForceState& st, const GravityDesc& d, double* a, double* phi) 
   const double eps2 = d.softening * d.softening;
   parallel_for(n, kDirectGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
-      const detail::GravitySum g = detail::sum_points(src.x, src.y, src.z, src.m, n, src.x[i], src.y[i], src.z[i], eps2);
+      const detail::GravitySum g =
+          detail::sum_points(src.x, src.y, src.z, src.m, n, src.x[i], src.y[i], src.z[i], eps2);
       const double p = g.phi;
       if (a)
         for (int c = 0; c < 3; ++c) a[c * stride + i] += scale * g.a[c];

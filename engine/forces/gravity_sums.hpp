@@ -61,7 +61,8 @@ inline GravitySum sum_points(const double* X, const double* Y, const double* Z, 
     const __m512d dx = _mm512_maskz_sub_pd(k, _mm512_maskz_loadu_pd(k, X + j), vx);
     const __m512d dy = _mm512_maskz_sub_pd(k, _mm512_maskz_loadu_pd(k, Y + j), vy);
     const __m512d dz = _mm512_maskz_sub_pd(k, _mm512_maskz_loadu_pd(k, Z + j), vz);
-    const __m512d r2 = _mm512_maskz_mov_pd(k, _mm512_fmadd_pd(dx, dx, _mm512_fmadd_pd(dy, dy, _mm512_fmadd_pd(dz, dz, ve))));
+    const __m512d r2 =
+        _mm512_maskz_mov_pd(k, _mm512_fmadd_pd(dx, dx, _mm512_fmadd_pd(dy, dy, _mm512_fmadd_pd(dz, dz, ve))));
     const __m512d inv = rsqrt_refined(r2);
     const __m512d w = M ? _mm512_mul_pd(_mm512_maskz_loadu_pd(k, M + j), inv) : inv;
     const __m512d w3 = _mm512_mul_pd(w, _mm512_mul_pd(inv, inv));
@@ -98,7 +99,8 @@ inline GravitySum sum_cells(const CellList<double>& c, double xi, double yi, dou
     const __m512d rx = _mm512_maskz_sub_pd(k, vx, _mm512_maskz_loadu_pd(k, c.x + j));
     const __m512d ry = _mm512_maskz_sub_pd(k, vy, _mm512_maskz_loadu_pd(k, c.y + j));
     const __m512d rz = _mm512_maskz_sub_pd(k, vz, _mm512_maskz_loadu_pd(k, c.z + j));
-    const __m512d r2 = _mm512_maskz_mov_pd(k, _mm512_fmadd_pd(rx, rx, _mm512_fmadd_pd(ry, ry, _mm512_fmadd_pd(rz, rz, ve))));
+    const __m512d r2 =
+        _mm512_maskz_mov_pd(k, _mm512_fmadd_pd(rx, rx, _mm512_fmadd_pd(ry, ry, _mm512_fmadd_pd(rz, rz, ve))));
     const __m512d inv = rsqrt_refined(r2), inv2 = _mm512_mul_pd(inv, inv);
     const __m512d inv3 = _mm512_mul_pd(inv, inv2), inv5 = _mm512_mul_pd(inv3, inv2);
     const __m512d m = _mm512_maskz_loadu_pd(k, c.m + j);
@@ -168,7 +170,8 @@ inline GravitySum sum_points(const float* X, const float* Y, const float* Z, con
     const __m512 dx = _mm512_maskz_sub_ps(k, _mm512_maskz_loadu_ps(k, X + j), vx);
     const __m512 dy = _mm512_maskz_sub_ps(k, _mm512_maskz_loadu_ps(k, Y + j), vy);
     const __m512 dz = _mm512_maskz_sub_ps(k, _mm512_maskz_loadu_ps(k, Z + j), vz);
-    const __m512 r2 = _mm512_maskz_mov_ps(k, _mm512_fmadd_ps(dx, dx, _mm512_fmadd_ps(dy, dy, _mm512_fmadd_ps(dz, dz, ve))));
+    const __m512 r2 =
+        _mm512_maskz_mov_ps(k, _mm512_fmadd_ps(dx, dx, _mm512_fmadd_ps(dy, dy, _mm512_fmadd_ps(dz, dz, ve))));
     const __m512 inv = rsqrt_refined(r2);
     const __m512 w = _mm512_mul_ps(_mm512_maskz_loadu_ps(k, M + j), inv);
     const __m512 w3 = _mm512_mul_ps(w, _mm512_mul_ps(inv, inv));
@@ -201,7 +204,8 @@ inline GravitySum sum_cells(const CellList<float>& c, float xi, float yi, float 
     const __m512 rx = _mm512_maskz_sub_ps(k, vx, _mm512_maskz_loadu_ps(k, c.x + j));
     const __m512 ry = _mm512_maskz_sub_ps(k, vy, _mm512_maskz_loadu_ps(k, c.y + j));
     const __m512 rz = _mm512_maskz_sub_ps(k, vz, _mm512_maskz_loadu_ps(k, c.z + j));
-    const __m512 r2 = _mm512_maskz_mov_ps(k, _mm512_fmadd_ps(rx, rx, _mm512_fmadd_ps(ry, ry, _mm512_fmadd_ps(rz, rz, ve))));
+    const __m512 r2 =
+        _mm512_maskz_mov_ps(k, _mm512_fmadd_ps(rx, rx, _mm512_fmadd_ps(ry, ry, _mm512_fmadd_ps(rz, rz, ve))));
     const __m512 inv = rsqrt_refined(r2), inv2 = _mm512_mul_ps(inv, inv);
     const __m512 inv3 = _mm512_mul_ps(inv, inv2), inv5 = _mm512_mul_ps(inv3, inv2);
     const __m512 m = _mm512_maskz_loadu_ps(k, c.m + j);

@@ -8,8 +8,8 @@
 #include <chrono>
 #include <cmath>
 
-#include "partix/core/parallel.hpp"
 #include "gravity_sums.hpp"
+#include "partix/core/parallel.hpp"
 #include "partix/forces/gravity.hpp"
 #include "partix/spatial/octree.hpp"
 
@@ -57,8 +57,17 @@ class List {
   std::size_t cells() const { return nc_; }
   const T* p(int c) const { return points_[c].data(); }
   detail::CellList<T> cell_list() const {
-    return {cells_[0].data(), cells_[1].data(), cells_[2].data(), cells_[3].data(), cells_[4].data(),
-            cells_[5].data(), cells_[6].data(), cells_[7].data(), cells_[8].data(), cells_[9].data(), nc_};
+    return {cells_[0].data(),
+            cells_[1].data(),
+            cells_[2].data(),
+            cells_[3].data(),
+            cells_[4].data(),
+            cells_[5].data(),
+            cells_[6].data(),
+            cells_[7].data(),
+            cells_[8].data(),
+            cells_[9].data(),
+            nc_};
   }
 
  private:
@@ -220,8 +229,12 @@ std::string BarnesHutGravity::describe() const {
   return "gravity_barnes_hut: octree (Morton keys), theta = " + gravity_number(d_.theta) +
          (d_.quadrupole ? ", quadrupole" : ", monopole") + ", leaf " + std::to_string(d_.leaf_size) + ", group " +
          std::to_string(d_.group_size) + ", eps = " + gravity_number(d_.softening) + ", " +
-         (d_.precision == GravityPrecision::Mixed ? std::string("mixed precision (single-precision interactions on offsets from each group's centre, double sums)") : gravity_precision()) +
-         "; tree and sorted copies ~" + std::to_string(16 + 32 + 8 + 20) + " B/particle, rebuilt every force evaluation";
+         (d_.precision == GravityPrecision::Mixed
+              ? std::string(
+                    "mixed precision (single-precision interactions on offsets from each group's centre, double sums)")
+              : gravity_precision()) +
+         "; tree and sorted copies ~" + std::to_string(16 + 32 + 8 + 20) +
+         " B/particle, rebuilt every force evaluation";
 }
 
 std::size_t BarnesHutGravity::bytes() const { return tree_->bytes() + phi_.capacity() * sizeof(double); }

@@ -13,8 +13,8 @@ namespace {
 constexpr std::size_t kSpringGrain = 1024;
 
 struct SpringForce {
-  double f[3];   // force on endpoint a
-  double energy; // 1/2 ks (|l| - r)^2
+  double f[3];    // force on endpoint a
+  double energy;  // 1/2 ks (|l| - r)^2
 };
 
 SpringForce spring_force(const Spring& sp, const ForceState& s) {

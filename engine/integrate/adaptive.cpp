@@ -24,7 +24,7 @@ struct Tableau {
   int est_order;  // k: the local error estimate is O(h^k)
   double c[7];
   double a[7][7];
-  double e[7];    // b - b_hat: weights of the error estimate
+  double e[7];  // b - b_hat: weights of the error estimate
 };
 
 // Dormand & Prince (1980), the pair of MATLAB's ode45 and Hairer's DOPRI5:
@@ -63,8 +63,8 @@ namespace {
 
 // Stops a run whose step size collapsed instead of looping for ever.
 [[noreturn]] void step_underflow(std::string_view method, double t, double h, int rejections) {
-  throw SolverError(std::string(method) + ": step size underflow at t = " + std::to_string(t) + " (h = " +
-                    std::to_string(h) + " after " + std::to_string(rejections) +
+  throw SolverError(std::string(method) + ": step size underflow at t = " + std::to_string(t) +
+                    " (h = " + std::to_string(h) + " after " + std::to_string(rejections) +
                     " consecutive rejections); the tolerance cannot be met (loosen rtol/atol or check the forces)");
 }
 
@@ -202,8 +202,8 @@ StepResult StepDoubling::step(PhaseSpace& s, bool a_valid, Derivatives& d, doubl
       seg(ex, b, m) = scale * (seg(s.x, b, m) - seg(xb, b, m));
       seg(ev, b, m) = scale * (seg(s.v, b, m) - seg(vb, b, m));
     });
-    const double err = std::max(detail::scaled_error(ex, x0, s.x, s.len, desc_),
-                                detail::scaled_error(ev, v0, s.v, s.len, desc_));
+    const double err =
+        std::max(detail::scaled_error(ex, x0, s.x, s.len, desc_), detail::scaled_error(ev, v0, s.v, s.len, desc_));
     if (err <= 1.0) {
       ++counters_.accepted;
       bool valid = r2.a_valid;

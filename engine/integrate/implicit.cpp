@@ -45,13 +45,15 @@ void BackwardEuler::solve(Derivatives& d, const double* x, const double* v, doub
       seg(uv, b, n) = h * seg(in, b, n);
     });
     d.jacobian_product(x, v, t, ux, uv, out);
-    for_segments(len, [&](std::size_t b, Eigen::Index n) { seg(out, b, n) = seg(m, b, n) * (seg(in, b, n) - seg(out, b, n)); });
+    for_segments(
+        len, [&](std::size_t b, Eigen::Index n) { seg(out, b, n) = seg(m, b, n) * (seg(in, b, n) - seg(out, b, n)); });
     d.filter_constrained(out);
   };
   // r = S (M rhs - A u); the preconditioner is M itself (z = r / M), which
   // turns mass ratios into a well-scaled problem.
   apply(u, q);
-  for_segments(len, [&](std::size_t b, Eigen::Index n) { seg(r, b, n) = seg(m, b, n) * seg(rhs, b, n) - seg(q, b, n); });
+  for_segments(len,
+               [&](std::size_t b, Eigen::Index n) { seg(r, b, n) = seg(m, b, n) * seg(rhs, b, n) - seg(q, b, n); });
   d.filter_constrained(r);
   for_segments(len, [&](std::size_t b, Eigen::Index n) {
     seg(z, b, n) = seg(r, b, n) / seg(m, b, n);
@@ -65,9 +67,9 @@ void BackwardEuler::solve(Derivatives& d, const double* x, const double* v, doub
     apply(p, q);
     const double pq = dot(p, q, len);
     if (!(pq > 0.0))
-      throw SolverError("backward-euler: the Newton matrix M - h K_v - h^2 K_x is not positive definite at t = " +
-                        std::to_string(t) + " (h = " + std::to_string(h) +
-                        "); a force's stiffness exceeds 1/h^2 in some direction: reduce dt");
+      throw SolverError(
+          "backward-euler: the Newton matrix M - h K_v - h^2 K_x is not positive definite at t = " + std::to_string(t) +
+          " (h = " + std::to_string(h) + "); a force's stiffness exceeds 1/h^2 in some direction: reduce dt");
     const double alpha = rz / pq;
     for_segments(len, [&](std::size_t b, Eigen::Index n) {
       seg(u, b, n) += alpha * seg(p, b, n);

@@ -10,9 +10,9 @@
 
 namespace partix {
 namespace {
-constexpr std::array<std::string_view, 10> kNames = {"euler",  "semi-implicit-euler", "midpoint", "rk4",
-                                                     "leapfrog", "yoshida4", "dopri5", "bs32",
-                                                     "doubling", "backward-euler"};
+constexpr std::array<std::string_view, 10> kNames = {
+    "euler",    "semi-implicit-euler", "midpoint", "rk4", "leapfrog", "yoshida4", "dopri5", "bs32",
+    "doubling", "backward-euler"};
 }
 
 std::unique_ptr<Integrator> make_integrator(std::string_view name, const IntegratorOptions& o) {
@@ -29,7 +29,9 @@ std::unique_ptr<Integrator> make_integrator(std::string_view name, const Integra
   return nullptr;
 }
 
-std::unique_ptr<Integrator> make_integrator(std::string_view name) { return make_integrator(name, IntegratorOptions{}); }
+std::unique_ptr<Integrator> make_integrator(std::string_view name) {
+  return make_integrator(name, IntegratorOptions{});
+}
 
 std::span<const std::string_view> integrator_names() { return kNames; }
 

@@ -37,7 +37,8 @@ void place_rope(const RopeDesc& d, Placer& p, std::vector<Spring>& springs) {
     const bool pinned = (k == 0 && d.pin_start) || (k == d.count - 1 && d.pin_end);
     const std::size_t i = p.place(d.start + step * k, {}, d.mass, std::nullopt, pinned);
     if (k > 0)
-      springs.push_back({static_cast<std::uint32_t>(prev), static_cast<std::uint32_t>(i), rest, d.stiffness, d.damping});
+      springs.push_back(
+          {static_cast<std::uint32_t>(prev), static_cast<std::uint32_t>(i), rest, d.stiffness, d.damping});
     prev = i;
   }
 }
@@ -49,14 +50,15 @@ void place_cloth(const ClothDesc& d, Placer& p, std::vector<Spring>& springs) {
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       const bool pinned = d.pin_corners && j == n - 1 && (i == 0 || i == n - 1);
-      id[j * n + i] = static_cast<std::uint32_t>(p.place(d.origin + Vec3{i * h, j * h, 0.0}, {}, d.mass, std::nullopt, pinned));
+      id[j * n + i] =
+          static_cast<std::uint32_t>(p.place(d.origin + Vec3{i * h, j * h, 0.0}, {}, d.mass, std::nullopt, pinned));
     }
   // (di, dj) offsets of each spring family from particle (i, j).
   struct Family {
     int di, dj;
     double ks;
   };
-  const Family families[] = {{1, 0, d.stiffness},       {0, 1, d.stiffness},      {1, 1, d.shear_stiffness},
+  const Family families[] = {{1, 0, d.stiffness},        {0, 1, d.stiffness},      {1, 1, d.shear_stiffness},
                              {-1, 1, d.shear_stiffness}, {2, 0, d.bend_stiffness}, {0, 2, d.bend_stiffness}};
   for (const Family& f : families)
     for (int j = 0; j < n; ++j)

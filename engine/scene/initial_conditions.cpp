@@ -64,7 +64,8 @@ class EnclosedMass {
  public:
   explicit EnclosedMass(const ParticleSet& p) {
     std::vector<std::pair<double, double>> rm(p.size());
-    for (std::size_t i = 0; i < p.size(); ++i) rm[i] = {std::sqrt(p.x[i] * p.x[i] + p.y[i] * p.y[i] + p.z[i] * p.z[i]), p.m[i]};
+    for (std::size_t i = 0; i < p.size(); ++i)
+      rm[i] = {std::sqrt(p.x[i] * p.x[i] + p.y[i] * p.y[i] + p.z[i] * p.z[i]), p.m[i]};
     std::sort(rm.begin(), rm.end());
     r_.reserve(rm.size()), cum_.reserve(rm.size());
     double c = 0.0;
@@ -115,7 +116,8 @@ class JeansTable {
 
 double spheroid_rmax(const SpheroidDesc& s) { return s.truncation > 0 ? s.truncation : 30.0 * s.scale_radius; }
 
-void place_spheroid(const SpheroidDesc& s, ParticleSet& p, std::size_t first, std::uint64_t seed, std::uint64_t stream) {
+void place_spheroid(const SpheroidDesc& s, ParticleSet& p, std::size_t first, std::uint64_t seed,
+                    std::uint64_t stream) {
   const double fmax = spheroid_mass(s.profile, spheroid_rmax(s) / s.scale_radius);
   const double m = s.mass / static_cast<double>(s.count);
   parallel_for(static_cast<std::size_t>(s.count), 256, [&](std::size_t b, std::size_t e) {

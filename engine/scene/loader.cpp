@@ -25,7 +25,8 @@ constexpr std::int64_t kMaxCount = 2'000'000'000;
 void read_adaptive(TableReader r, AdaptiveDesc& d) {
   d.rtol = r.number("rtol", d.rtol, Range{0.0, 1.0, true, true});
   d.atol = r.number("atol", d.atol, kNonNegative);
-  d.controller = r.choice("controller", "pi", {"pi", "integral"}) == "pi" ? StepController::PI : StepController::Integral;
+  d.controller =
+      r.choice("controller", "pi", {"pi", "integral"}) == "pi" ? StepController::PI : StepController::Integral;
   d.safety = r.number("safety", d.safety, Range{0.0, 1.0, true, false});
   d.factor_min = r.number("factor_min", d.factor_min, Range{0.0, 1.0, true, true});
   d.factor_max = r.number("factor_max", d.factor_max, Range{1.0, 1e308, true, false});
@@ -40,7 +41,8 @@ void read_adaptive(TableReader r, AdaptiveDesc& d) {
 }
 
 void read_implicit(TableReader r, ImplicitDesc& d) {
-  d.newton = r.choice("newton", "linearised", {"linearised", "full"}) == "full" ? NewtonMode::Full : NewtonMode::Linearised;
+  d.newton =
+      r.choice("newton", "linearised", {"linearised", "full"}) == "full" ? NewtonMode::Full : NewtonMode::Linearised;
   d.newton_tol = r.number("newton_tol", d.newton_tol, Range{0.0, 1.0, true, true});
   d.newton_max_iterations = static_cast<int>(r.integer("newton_max_iterations", d.newton_max_iterations, 1, 10000));
   d.cg_tol = r.number("cg_tol", d.cg_tol, Range{0.0, 1.0, true, true});
@@ -121,8 +123,10 @@ SpheroidDesc read_spheroid(TableReader& r, const std::string& prefix, SpheroidDe
   d.profile = r.choice(prefix + "_profile", "hernquist", {"hernquist", "plummer"}) == "plummer"
                   ? SpheroidProfile::Plummer
                   : SpheroidProfile::Hernquist;
-  if ((d.count > 0) != (d.mass > 0)) r.fail(prefix + "_mass", "a component needs both a count > 0 and a mass > 0 (or neither)");
-  if (d.truncation > 0 && d.truncation <= d.scale_radius) r.fail(prefix + "_truncation", "expected 0 (none) or a radius beyond the scale radius");
+  if ((d.count > 0) != (d.mass > 0))
+    r.fail(prefix + "_mass", "a component needs both a count > 0 and a mass > 0 (or neither)");
+  if (d.truncation > 0 && d.truncation <= d.scale_radius)
+    r.fail(prefix + "_truncation", "expected 0 (none) or a radius beyond the scale radius");
   return d;
 }
 
@@ -174,7 +178,8 @@ GeneratorDesc read_uniform_box(TableReader& r) {
 }
 
 GeneratorDesc read_generator(TableReader r, const SceneDesc& s) {
-  const std::string type = r.require_choice("type", {"rope", "orbit", "cloth", "plummer", "disk_galaxy", "galaxy_pair", "uniform_box"});
+  const std::string type =
+      r.require_choice("type", {"rope", "orbit", "cloth", "plummer", "disk_galaxy", "galaxy_pair", "uniform_box"});
   if (type == "cloth") return read_cloth(r);
   if (type == "uniform_box") return read_uniform_box(r);
   if (type == "plummer") {
@@ -240,7 +245,8 @@ GeneratorDesc read_generator(TableReader r, const SceneDesc& s) {
 BoidsDesc read_boids(TableReader& r) {
   BoidsDesc d;
   d.radius = r.number("radius", d.radius, kPositive);
-  d.separation_radius = r.number("separation_radius", std::min(d.separation_radius, d.radius), Range{0.0, d.radius, false, false});
+  d.separation_radius =
+      r.number("separation_radius", std::min(d.separation_radius, d.radius), Range{0.0, d.radius, false, false});
   d.separation = r.number("separation", d.separation, kNonNegative);
   d.alignment = r.number("alignment", d.alignment, kNonNegative);
   d.cohesion = r.number("cohesion", d.cohesion, kNonNegative);
@@ -277,7 +283,7 @@ ForceDesc read_force(TableReader r) {
   } else if (type == "gravity") {
     GravityDesc d;
     d.solver = r.choice("solver", "barnes-hut", {"barnes-hut", "direct"}) == "direct" ? GravitySolver::Direct
-                                                                                    : GravitySolver::BarnesHut;
+                                                                                      : GravitySolver::BarnesHut;
     d.G = r.number("G", d.G, kPositive);
     d.softening = r.number("softening", d.softening, kNonNegative);
     // Above ~1.15 an accepted cell could contain its target (l/theta + delta
@@ -287,7 +293,7 @@ ForceDesc read_force(TableReader r) {
     d.group_size = static_cast<int>(r.integer("group_size", d.group_size, 1, 4096));
     d.quadrupole = r.boolean("quadrupole", d.quadrupole);
     d.precision = r.choice("precision", "double", {"double", "mixed"}) == "mixed" ? GravityPrecision::Mixed
-                                                                                 : GravityPrecision::Double;
+                                                                                  : GravityPrecision::Double;
     out = d;
   } else if (type == "uniform") {
     UniformFieldDesc d;
@@ -348,7 +354,10 @@ EmitterDesc read_emitter(TableReader r) {
   d.start = r.number("start", d.start, kNonNegative);
   d.stop = r.number("stop", d.stop, Range{d.start, 1e308, true, false});
   const std::string shape = r.choice("shape", "point", {"point", "sphere", "box", "disk"});
-  d.shape = shape == "point" ? EmitShape::Point : shape == "sphere" ? EmitShape::Sphere : shape == "box" ? EmitShape::Box : EmitShape::Disk;
+  d.shape = shape == "point"    ? EmitShape::Point
+            : shape == "sphere" ? EmitShape::Sphere
+            : shape == "box"    ? EmitShape::Box
+                                : EmitShape::Disk;
   d.center = r.vec3("center", d.center);
   d.radius = r.number("radius", d.radius, kNonNegative);
   d.box_min = r.vec3("box_min", d.box_min);

@@ -119,7 +119,8 @@ std::string TableReader::string(std::string_view key, std::string fallback) {
   return n->as_string()->get();
 }
 
-std::string TableReader::choice(std::string_view key, std::string fallback, const std::vector<std::string_view>& options) {
+std::string TableReader::choice(std::string_view key, std::string fallback,
+                                const std::vector<std::string_view>& options) {
   const toml::node* n = get(key);
   if (!n) return fallback;
   const std::string want = one_of(options);
@@ -147,7 +148,8 @@ std::optional<Vec3> TableReader::maybe_vec3(std::string_view key) {
   for (std::size_t k = 0; k < 3; ++k) {
     const toml::node& e = *arr->get(k);
     if (!e.is_number() || !std::isfinite(e.value<double>().value()))
-      fail_at(e, key, "expected an array of 3 finite numbers, element " + std::to_string(k) + " is " + describe_value(e));
+      fail_at(e, key,
+              "expected an array of 3 finite numbers, element " + std::to_string(k) + " is " + describe_value(e));
     c[k] = e.value<double>().value();
   }
   return Vec3{c[0], c[1], c[2]};
@@ -211,8 +213,7 @@ void TableReader::finish() const {
 void apply_override(toml::table& doc, const std::string& assignment) {
   const std::string where = "--set " + assignment;
   const auto eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw SceneError(where + ": expected section.key=value");
+  if (eq == std::string::npos || eq == 0) throw SceneError(where + ": expected section.key=value");
   const std::string path = assignment.substr(0, eq), text = assignment.substr(eq + 1);
   std::vector<std::string> segs;
   for (std::size_t b = 0;;) {
@@ -237,7 +238,8 @@ void apply_override(toml::table& doc, const std::string& assignment) {
       std::size_t idx = 0;
       auto [p, ec] = std::from_chars(segs[k].data(), segs[k].data() + segs[k].size(), idx);
       if (ec != std::errc() || p != segs[k].data() + segs[k].size() || idx >= a->size())
-        throw SceneError(where + ": '" + segs[k] + "' is not an index of the array (size " + std::to_string(a->size()) + ")");
+        throw SceneError(where + ": '" + segs[k] + "' is not an index of the array (size " + std::to_string(a->size()) +
+                         ")");
       cur = a->get(idx);
     } else {
       throw SceneError(where + ": '" + segs[k] + "' is not a table");

@@ -22,9 +22,7 @@ struct Range {
   double hi = 1e308;
   bool lo_open = false;
   bool hi_open = false;
-  bool contains(double v) const {
-    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
-  }
+  bool contains(double v) const { return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi); }
   std::string describe() const;
 };
 inline constexpr Range kAny{};

@@ -22,7 +22,8 @@ void basis(const Vec3& n, Vec3& u, Vec3& w) {
 
 Vec3 sample_position(const EmitterDesc& d, const Vec3& axis, CounterRng& rng) {
   switch (d.shape) {
-    case EmitShape::Point: return d.center;
+    case EmitShape::Point:
+      return d.center;
     case EmitShape::Box:
       return {rng.uniform(d.box_min.x, d.box_max.x), rng.uniform(d.box_min.y, d.box_max.y),
               rng.uniform(d.box_min.z, d.box_max.z)};

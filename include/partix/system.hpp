@@ -14,9 +14,9 @@
 #include "partix/core/particle_store.hpp"
 #include "partix/core/vec3.hpp"
 #include "partix/forces/force_kernel.hpp"
-#include "partix/spatial/neighbor_types.hpp"
 #include "partix/integrate/integrator.hpp"
 #include "partix/integrate/options.hpp"
+#include "partix/spatial/neighbor_types.hpp"
 #include "partix/system/collider.hpp"
 #include "partix/system/emitter.hpp"
 #include "partix/system/profile.hpp"
@@ -29,15 +29,15 @@ struct CullDesc {
 };
 
 struct SystemDesc {
-  double dt = 1e-3;                   // time step
-  std::string integrator = "leapfrog"; // see integrator_names()
+  double dt = 1e-3;                        // time step
+  std::string integrator = "leapfrog";     // see integrator_names()
   IntegratorOptions integrator_options{};  // tolerances and controller (adaptive), Newton and CG (implicit)
-  std::uint64_t seed = 1;             // seeds emitters
-  double uniform_mass = 1.0;          // mass of every particle without a Mass attribute
-  AttrSet attributes;                 // attributes to allocate beyond what kernels declare
+  std::uint64_t seed = 1;                  // seeds emitters
+  double uniform_mass = 1.0;               // mass of every particle without a Mass attribute
+  AttrSet attributes;                      // attributes to allocate beyond what kernels declare
   CullDesc cull;
-  int threads = 0;                    // 0: the caller's arena (or TBB's default)
-  NeighborDesc neighbors{};           // structure, reordering and skin of neighbour search
+  int threads = 0;           // 0: the caller's arena (or TBB's default)
+  NeighborDesc neighbors{};  // structure, reordering and skin of neighbour search
 };
 
 struct Diagnostics {

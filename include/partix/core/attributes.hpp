@@ -31,16 +31,26 @@ struct AttrInfo {
 
 constexpr AttrInfo attr_info(Attr a) {
   switch (a) {
-    case Attr::Position: return {"position", 3, 8};
-    case Attr::Velocity: return {"velocity", 3, 8};
-    case Attr::Acceleration: return {"acceleration", 3, 8};
-    case Attr::Mass: return {"mass", 1, 8};
-    case Attr::Radius: return {"radius", 1, 8};
-    case Attr::Age: return {"age", 1, 8};
-    case Attr::Lifetime: return {"lifetime", 1, 8};
-    case Attr::Pinned: return {"pinned", 1, 1};
-    case Attr::Id: return {"id", 1, 8};
-    case Attr::kCount: break;
+    case Attr::Position:
+      return {"position", 3, 8};
+    case Attr::Velocity:
+      return {"velocity", 3, 8};
+    case Attr::Acceleration:
+      return {"acceleration", 3, 8};
+    case Attr::Mass:
+      return {"mass", 1, 8};
+    case Attr::Radius:
+      return {"radius", 1, 8};
+    case Attr::Age:
+      return {"age", 1, 8};
+    case Attr::Lifetime:
+      return {"lifetime", 1, 8};
+    case Attr::Pinned:
+      return {"pinned", 1, 1};
+    case Attr::Id:
+      return {"id", 1, 8};
+    case Attr::kCount:
+      break;
   }
   return {"?", 0, 0};
 }

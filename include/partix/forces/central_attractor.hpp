@@ -5,9 +5,9 @@
 namespace partix {
 
 struct CentralAttractorDesc {
-  double gm = 1.0;          // G * M, length^3 / time^2
-  Vec3 center{};            // fixed position of the point mass
-  double softening = 0.0;   // Plummer softening length (0: exact Kepler)
+  double gm = 1.0;         // G * M, length^3 / time^2
+  Vec3 center{};           // fixed position of the point mass
+  double softening = 0.0;  // Plummer softening length (0: exact Kepler)
 };
 
 // A fixed point mass: a = -GM r / (|r|^2 + eps^2)^(3/2). With eps = 0 this

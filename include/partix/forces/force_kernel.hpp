@@ -27,9 +27,10 @@ class Neighbors;  // partix/spatial/neighbors.hpp
 enum class Spatial : std::uint8_t { None, Grid, KdTree, Octree };
 
 struct KernelNeeds {
-  AttrSet attributes;              // attributes read beyond position/velocity
-  Spatial spatial = Spatial::None; // structure to rebuild before integrating (Grid / KdTree: a preference under neighbors = "auto")
-  NeighborNeeds neighbors{};       // radius / k / periodic box of its neighbour queries
+  AttrSet attributes;  // attributes read beyond position/velocity
+  Spatial spatial =
+      Spatial::None;  // structure to rebuild before integrating (Grid / KdTree: a preference under neighbors = "auto")
+  NeighborNeeds neighbors{};  // radius / k / periodic box of its neighbour queries
 };
 
 // A state of the system as a kernel reads it. x and v are full 3*stride

@@ -18,12 +18,12 @@ enum class GravityPrecision : std::uint8_t { Double, Mixed };
 
 struct GravityDesc {
   GravitySolver solver = GravitySolver::BarnesHut;
-  double G = 1.0;             // gravitational constant (N-body units: 1)
-  double softening = 0.01;    // Plummer softening length eps, length units
-  double theta = 0.5;         // Barnes-Hut opening angle (0: exact walk)
-  int leaf_size = 16;         // most particles in a tree leaf
-  int group_size = 64;        // most targets sharing one tree walk
-  bool quadrupole = true;     // quadrupole moments (false: monopole only)
+  double G = 1.0;                                         // gravitational constant (N-body units: 1)
+  double softening = 0.01;                                // Plummer softening length eps, length units
+  double theta = 0.5;                                     // Barnes-Hut opening angle (0: exact walk)
+  int leaf_size = 16;                                     // most particles in a tree leaf
+  int group_size = 64;                                    // most targets sharing one tree walk
+  bool quadrupole = true;                                 // quadrupole moments (false: monopole only)
   GravityPrecision precision = GravityPrecision::Double;  // Barnes-Hut interaction arithmetic
 };
 

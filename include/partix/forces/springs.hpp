@@ -7,11 +7,11 @@
 namespace partix {
 
 struct Spring {
-  std::uint32_t a = 0;        // particle index
-  std::uint32_t b = 0;        // particle index
-  double rest_length = 0.0;   // length units
-  double stiffness = 0.0;     // ks, force / length
-  double damping = 0.0;       // kd, force * time / length, along the axis
+  std::uint32_t a = 0;       // particle index
+  std::uint32_t b = 0;       // particle index
+  double rest_length = 0.0;  // length units
+  double stiffness = 0.0;    // ks, force / length
+  double damping = 0.0;      // kd, force * time / length, along the axis
 };
 
 // Damped Hooke springs: F_a = -[ks (|l| - r) + kd (dl/dt . l)/|l|] l/|l|,
@@ -33,8 +33,8 @@ class Springs final : public ForceKernel {
  private:
   void build_adjacency();
   std::vector<Spring> springs_;
-  std::vector<std::uint32_t> offsets_;  // CSR over particles
-  std::vector<std::uint32_t> incident_; // spring indices, in spring order
+  std::vector<std::uint32_t> offsets_;   // CSR over particles
+  std::vector<std::uint32_t> incident_;  // spring indices, in spring order
   std::uint32_t max_index_ = 0;
 };
 

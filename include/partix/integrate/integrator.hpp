@@ -40,9 +40,9 @@ class Derivatives {
 
 // Work counters of a run, for reports and the work-precision benchmark.
 struct StepCounters {
-  std::int64_t accepted = 0;      // steps kept
-  std::int64_t rejected = 0;      // steps an adaptive method tried and threw away
-  std::int64_t evaluations = 0;   // derivative (acceleration) evaluations
+  std::int64_t accepted = 0;           // steps kept
+  std::int64_t rejected = 0;           // steps an adaptive method tried and threw away
+  std::int64_t evaluations = 0;        // derivative (acceleration) evaluations
   std::int64_t jacobian_products = 0;  // Jacobian-vector products (implicit methods)
   std::int64_t newton_iterations = 0;  // Newton iterations (implicit methods)
   std::int64_t cg_iterations = 0;      // conjugate-gradient iterations (implicit methods)
@@ -60,9 +60,9 @@ struct PhaseSpace {
 // What one step did. Fixed-step methods take the dt they are given;
 // adaptive methods may take less and propose the next dt.
 struct StepResult {
-  bool a_valid = false;  // s.a holds the accelerations of the new state
-  double dt_taken = 0.0; // the step actually made
-  double dt_next = 0.0;  // the step to try next (fixed-step: the same dt)
+  bool a_valid = false;   // s.a holds the accelerations of the new state
+  double dt_taken = 0.0;  // the step actually made
+  double dt_next = 0.0;   // the step to try next (fixed-step: the same dt)
 };
 
 class Integrator {

@@ -46,26 +46,26 @@ struct SpheroidDesc {
 struct DiskGalaxyDesc {
   std::int64_t disk_count = 100000;
   double disk_mass = 1.0;
-  double scale_length = 1.0;     // R_d
-  double scale_height = 0.1;     // z_0 of sech^2(z / z_0)
-  double dispersion = 0.1;       // radial velocity dispersion / circular speed
-  double disk_truncation = 10.0; // outer radius in scale lengths
-  SpheroidDesc bulge{.count = 0, .mass = 0.0, .scale_radius = 0.2, .truncation = 0.0,
-                     .profile = SpheroidProfile::Hernquist};
-  SpheroidDesc halo{.count = 0, .mass = 0.0, .scale_radius = 3.0, .truncation = 0.0,
-                    .profile = SpheroidProfile::Hernquist};
+  double scale_length = 1.0;      // R_d
+  double scale_height = 0.1;      // z_0 of sech^2(z / z_0)
+  double dispersion = 0.1;        // radial velocity dispersion / circular speed
+  double disk_truncation = 10.0;  // outer radius in scale lengths
+  SpheroidDesc bulge{
+      .count = 0, .mass = 0.0, .scale_radius = 0.2, .truncation = 0.0, .profile = SpheroidProfile::Hernquist};
+  SpheroidDesc halo{
+      .count = 0, .mass = 0.0, .scale_radius = 3.0, .truncation = 0.0, .profile = SpheroidProfile::Hernquist};
   Vec3 center{};
   Vec3 velocity{};
-  Vec3 spin{0.0, 0.0, 1.0};      // disk angular momentum direction
+  Vec3 spin{0.0, 0.0, 1.0};  // disk angular momentum direction
 };
 
 // Two disk galaxies on a parabolic orbit (Toomre & Toomre 1972).
 struct GalaxyPairDesc {
-  DiskGalaxyDesc galaxy{};         // the first; the second is the same scaled by mass_ratio
-  double mass_ratio = 1.0;         // second / first, masses only
-  double pericenter = 1.0;         // closest approach of the centres
-  double separation = 8.0;         // initial distance of the centres
-  Vec3 spin2{0.0, 0.0, 1.0};       // disk axis of the second galaxy
+  DiskGalaxyDesc galaxy{};    // the first; the second is the same scaled by mass_ratio
+  double mass_ratio = 1.0;    // second / first, masses only
+  double pericenter = 1.0;    // closest approach of the centres
+  double separation = 8.0;    // initial distance of the centres
+  Vec3 spin2{0.0, 0.0, 1.0};  // disk axis of the second galaxy
 };
 
 ParticleSet sample_plummer(const PlummerDesc& d, double G, std::uint64_t seed, std::uint64_t stream);

@@ -38,8 +38,8 @@ struct RopeDesc {
   Vec3 start{0.0, 0.0, 0.0};
   Vec3 end{1.0, 0.0, 0.0};
   std::optional<double> mass{};  // per particle; unset: the uniform mass
-  double stiffness = 1e3;      // ks, force / length
-  double damping = 1.0;        // kd, force * time / length
+  double stiffness = 1e3;        // ks, force / length
+  double damping = 1.0;          // kd, force * time / length
   bool pin_start = true;
   bool pin_end = false;
 };
@@ -49,7 +49,7 @@ struct RopeDesc {
 struct OrbitDesc {
   double semi_major_axis = 1.0;
   double eccentricity = 0.0;
-  double gm = 1.0;             // the attractor's GM (the loader takes the scene's)
+  double gm = 1.0;  // the attractor's GM (the loader takes the scene's)
   Vec3 center{};
   std::optional<double> mass{};
 };
@@ -71,18 +71,19 @@ struct UniformBoxDesc {
 // second particle along x and y), all resting at their initial lengths.
 // Pinned at the two corners of the far (+y) edge.
 struct ClothDesc {
-  int count = 20;                  // particles per side, >= 2
-  double size = 1.0;               // side length, length
-  Vec3 origin{0.0, 0.0, 0.0};      // corner particle (0, 0)
-  std::optional<double> mass{};    // per particle; unset: the uniform mass
-  double stiffness = 1e3;          // structural ks, force / length
-  double shear_stiffness = 1e2;    // diagonal springs, force / length
-  double bend_stiffness = 1e1;     // bending springs, force / length
-  double damping = 0.0;            // kd of every spring, force * time / length
-  bool pin_corners = true;         // pin the corners (0, count-1) and (count-1, count-1)
+  int count = 20;                // particles per side, >= 2
+  double size = 1.0;             // side length, length
+  Vec3 origin{0.0, 0.0, 0.0};    // corner particle (0, 0)
+  std::optional<double> mass{};  // per particle; unset: the uniform mass
+  double stiffness = 1e3;        // structural ks, force / length
+  double shear_stiffness = 1e2;  // diagonal springs, force / length
+  double bend_stiffness = 1e1;   // bending springs, force / length
+  double damping = 0.0;          // kd of every spring, force * time / length
+  bool pin_corners = true;       // pin the corners (0, count-1) and (count-1, count-1)
 };
 
-using GeneratorDesc = std::variant<RopeDesc, OrbitDesc, ClothDesc, PlummerDesc, DiskGalaxyDesc, GalaxyPairDesc, UniformBoxDesc>;
+using GeneratorDesc =
+    std::variant<RopeDesc, OrbitDesc, ClothDesc, PlummerDesc, DiskGalaxyDesc, GalaxyPairDesc, UniformBoxDesc>;
 
 // Springs between explicit particle indices (bodies first, then generators,
 // in file order).
@@ -103,10 +104,10 @@ struct OutputDesc {
 
 struct SceneDesc {
   std::string name = "scene";
-  SystemDesc system;                 // dt, integrator, seed, uniform mass, cull, threads
+  SystemDesc system;  // dt, integrator, seed, uniform mass, cull, threads
   std::int64_t steps = 1000;
   OutputDesc output;
-  std::optional<double> radius{};      // uniform particle radius: allocates radii
+  std::optional<double> radius{};  // uniform particle radius: allocates radii
   std::vector<BodyDesc> bodies{};
   std::vector<GeneratorDesc> generators{};
   std::vector<ForceDesc> forces{};

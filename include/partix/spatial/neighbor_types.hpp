@@ -35,8 +35,8 @@ struct PointsView {
 // A box whose flagged axes wrap around (periodic boundary conditions).
 // Unflagged axes are open: lo/hi are ignored there.
 struct PeriodicBox {
-  Vec3 lo{};                             // lower corner, length
-  Vec3 hi{};                             // upper corner, length (> lo on wrapped axes)
+  Vec3 lo{};                                      // lower corner, length
+  Vec3 hi{};                                      // upper corner, length (> lo on wrapped axes)
   std::array<bool, 3> wrap{false, false, false};  // which axes are periodic
   bool any() const { return wrap[0] || wrap[1] || wrap[2]; }
   double length(int c) const { return hi[c] - lo[c]; }
@@ -76,18 +76,18 @@ constexpr std::string_view method_name(NeighborMethod m) {
 // What one kernel asks of neighbour search (part of KernelNeeds). A kernel
 // with radius 0 and k 0 needs none.
 struct NeighborNeeds {
-  double radius = 0.0;   // largest radius it will query, length (0: none)
-  int k = 0;             // largest k of its k-nearest queries (0: none)
-  PeriodicBox box{};     // periodic axes of its world
+  double radius = 0.0;  // largest radius it will query, length (0: none)
+  int k = 0;            // largest k of its k-nearest queries (0: none)
+  PeriodicBox box{};    // periodic axes of its world
   bool active() const { return radius > 0.0 || k > 0; }
 };
 
 // Scene-level choices (SystemDesc::neighbors; keys in [simulation]).
 struct NeighborDesc {
   NeighborMethod method = NeighborMethod::Auto;  // grid, kdtree, or auto
-  std::int64_t reorder_every = 100;  // steps between reorderings of the store into cell order (0: never)
-  double skin = 0.0;                 // length added to the search radius; see above
-  bool verlet_list = false;          // cache candidate lists (needs skin > 0, grid only)
+  std::int64_t reorder_every = 100;              // steps between reorderings of the store into cell order (0: never)
+  double skin = 0.0;                             // length added to the search radius; see above
+  bool verlet_list = false;                      // cache candidate lists (needs skin > 0, grid only)
 };
 
 }  // namespace partix

@@ -20,9 +20,9 @@ struct OctreeNode {
   double quad[6] = {0, 0, 0, 0, 0, 0};  // sum m (3 d d^T - d^2 I) about com: xx, xy, xz, yy, yz, zz
   double lo[3] = {0, 0, 0};             // tight bounding box of the node's particles
   double hi[3] = {0, 0, 0};
-  double open2 = 0.0;                   // (l / theta + delta)^2: accepted beyond this squared distance
-  std::uint32_t begin = 0, end = 0;     // particle range in key order
-  std::uint32_t next = 0;               // index of the node after this subtree
+  double open2 = 0.0;                // (l / theta + delta)^2: accepted beyond this squared distance
+  std::uint32_t begin = 0, end = 0;  // particle range in key order
+  std::uint32_t next = 0;            // index of the node after this subtree
   bool leaf = false;
 };
 
@@ -33,8 +33,8 @@ class Octree {
     double theta = 0.5;
   };
   // x, y, z: coordinate arrays; m: masses or nullptr with uniform_mass.
-  void build(const double* x, const double* y, const double* z, const double* m, double uniform_mass,
-             std::size_t n, const Params& p);
+  void build(const double* x, const double* y, const double* z, const double* m, double uniform_mass, std::size_t n,
+             const Params& p);
 
   // True when the tree was built from exactly these positions.
   bool built_from(const double* x, const double* y, const double* z, std::size_t n) const;

@@ -104,9 +104,11 @@ class UniformGrid {
       }
       // Distinct indices spanning exactly m values are the range [lo, hi].
       if (hi - lo == m - 1)
-        distances<Wrap>(px + lo, py + lo, pz + lo, lo, q, m, [](std::uint32_t t) { return t; }, bj, bx, by, bz, bd);
+        distances<Wrap>(
+            px + lo, py + lo, pz + lo, lo, q, m, [](std::uint32_t t) { return t; }, bj, bx, by, bz, bd);
       else
-        distances<Wrap>(px, py, pz, 0, q, m, [idx](std::uint32_t t) { return idx[t]; }, bj, bx, by, bz, bd);
+        distances<Wrap>(
+            px, py, pz, 0, q, m, [idx](std::uint32_t t) { return idx[t]; }, bj, bx, by, bz, bd);
       for (std::uint32_t t = 0; t < m; ++t)
         if (bd[t] <= r2 && bj[t] != skip) f(bj[t], bx[t], by[t], bz[t], bd[t]);
     }
@@ -190,8 +192,8 @@ class UniformGrid {
 
   Mode mode_ = Mode::Dense;
   PeriodicBox box_{};
-  std::array<double, 3> lo_{};        // origin of cell 0 on each axis
-  std::array<double, 3> side_{};      // cell side, >= the build's cell_min
+  std::array<double, 3> lo_{};    // origin of cell 0 on each axis
+  std::array<double, 3> side_{};  // cell side, >= the build's cell_min
   std::array<double, 3> inv_side_{};
   std::array<std::int64_t, 3> dims_{};  // cells per axis (dense; wrapped axes in both modes)
   std::array<double, 3> box_len_{};

@@ -36,9 +36,9 @@ class VerletList {
   std::size_t bytes() const { return 8 * offset_.capacity() + 4 * list_.capacity() + 8 * x0_.capacity(); }
 
  private:
-  std::vector<std::size_t> offset_{};   // list_ range of each particle
-  std::vector<std::uint32_t> list_{};   // candidates, each particle's in the grid's visiting order
-  std::vector<double> x0_{};            // positions at the build, 3 blocks of n
+  std::vector<std::size_t> offset_{};  // list_ range of each particle
+  std::vector<std::uint32_t> list_{};  // candidates, each particle's in the grid's visiting order
+  std::vector<double> x0_{};           // positions at the build, 3 blocks of n
   double skin_ = 0.0;
   PeriodicBox box_{};
 };

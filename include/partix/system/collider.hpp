@@ -10,16 +10,16 @@
 namespace partix {
 
 struct PlaneDesc {
-  Vec3 point{};                  // a point on the plane
-  Vec3 normal{0.0, 0.0, 1.0};    // side particles are kept on (normalised on use)
-  double restitution = 0.5;      // normal velocity kept after impact, 0..1
-  double friction = 0.0;         // Coulomb coefficient, >= 0
+  Vec3 point{};                // a point on the plane
+  Vec3 normal{0.0, 0.0, 1.0};  // side particles are kept on (normalised on use)
+  double restitution = 0.5;    // normal velocity kept after impact, 0..1
+  double friction = 0.0;       // Coulomb coefficient, >= 0
 };
 
 struct BoxDesc {
   Vec3 min{-1.0, -1.0, -1.0};
   Vec3 max{1.0, 1.0, 1.0};
-  bool inside = true;            // true: particles are kept inside (a container); false: outside (an obstacle)
+  bool inside = true;  // true: particles are kept inside (a container); false: outside (an obstacle)
   double restitution = 0.5;
   double friction = 0.0;
 };

@@ -33,7 +33,9 @@ class Profile {
 class ScopedTimer {
  public:
   ScopedTimer(Profile& p, std::string_view name)
-      : p_(p), name_(name), t0_(p.enabled() ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{}) {}
+      : p_(p),
+        name_(name),
+        t0_(p.enabled() ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{}) {}
   ~ScopedTimer() {
     if (p_.enabled()) p_.record(name_, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count());
   }
