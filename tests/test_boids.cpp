@@ -27,6 +27,21 @@ SceneDesc flock(BoidsDesc b, std::int64_t n, double box, int dims = 3) {
   return s;
 }
 
+// Alignment alone at constant unit speed: the Vicsek-like setting of the
+// ordering tests.
+BoidsDesc alignment_only(double radius, double noise = 0.0, int topological = 0) {
+  return BoidsDesc{.radius = radius,
+                   .separation_radius = 0.0,
+                   .separation = 0.0,
+                   .alignment = 2.0,
+                   .cohesion = 0.0,
+                   .max_force = 10.0,
+                   .min_speed = 1.0,
+                   .max_speed = 1.0,
+                   .topological = topological,
+                   .noise = noise};
+}
+
 const Boids& boids_of(const System& sys) {
   for (const auto& k : sys.kernels())
     if (const auto* b = dynamic_cast<const Boids*>(k.get())) return *b;
@@ -39,14 +54,7 @@ FlockMeasures measures(const System& sys) {
 }
 
 TEST(Boids, AlignmentAloneOrdersTheFlock) {
-  BoidsDesc b{.radius = 2.0,
-              .separation_radius = 0.0,
-              .separation = 0.0,
-              .alignment = 2.0,
-              .cohesion = 0.0,
-              .max_force = 10.0,
-              .min_speed = 1.0,
-              .max_speed = 1.0};
+  const BoidsDesc b = alignment_only(2.0);
   auto sys = build_system(flock(b, 400, 8.0));
   EXPECT_LT(measures(*sys).polarisation, 0.2);
   for (int k = 0; k < 400; ++k) sys->step();  // full length: cheap even under sanitizers
@@ -105,15 +113,7 @@ TEST(Boids, CohesionAloneShrinksTheGroupMonotonically) {
 }
 
 double mean_polarisation(double noise, std::int64_t n, int steps) {
-  BoidsDesc b{.radius = 2.0,
-              .separation_radius = 0.0,
-              .separation = 0.0,
-              .alignment = 2.0,
-              .cohesion = 0.0,
-              .max_force = 10.0,
-              .min_speed = 1.0,
-              .max_speed = 1.0,
-              .noise = noise};
+  const BoidsDesc b = alignment_only(2.0, noise);
   auto sys = build_system(flock(b, n, 8.0));
   double sum = 0;
   int count = 0;
@@ -236,15 +236,7 @@ TEST(Boids, TopologicalNeighboursThroughTheKdTree) {
   EXPECT_DOUBLE_EQ(a[st], 2.0);
   EXPECT_DOUBLE_EQ(a[2 * st], 0.0);
   // And a topological flock orders over time.
-  BoidsDesc b{.radius = 1.0,
-              .separation_radius = 0.0,
-              .separation = 0.0,
-              .alignment = 2.0,
-              .cohesion = 0.0,
-              .min_speed = 1.0,
-              .max_speed = 1.0,
-              .topological = 7,
-              .noise = 0.0};
+  const BoidsDesc b = alignment_only(1.0, 0.0, 7);
   auto sys = build_system(flock(b, 300, 8.0));
   const double p0 = measures(*sys).polarisation;
   for (int k = 0; k < 400; ++k) sys->step();
