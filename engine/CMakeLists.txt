@@ -4,6 +4,7 @@ add_library(partix
   core/particle_store.cpp
   forces/central_attractor.cpp
   forces/boids.cpp
+  forces/boids_cells.cpp
   forces/drag.cpp
   forces/gravity_direct.cpp
   forces/gravity_tree.cpp
@@ -41,7 +42,7 @@ target_link_libraries(partix
 target_compile_features(partix PUBLIC cxx_std_20)
 # The gravity sums are simd reductions (#pragma omp simd): their order is
 # fixed at compile time, so results stay identical for any thread count.
-set_source_files_properties(forces/gravity_direct.cpp forces/gravity_tree.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)
+set_source_files_properties(forces/gravity_direct.cpp forces/gravity_tree.cpp forces/boids_cells.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)
 
 if(PARTIX_BUILD_CLI)
   find_package(CLI11 REQUIRED)

@@ -1,5 +1,7 @@
 #include "partix/forces/boids.hpp"
 
+#include "boids_rules.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -14,13 +16,6 @@ namespace {
 // ~30 neighbours an agent at ~5 ns each: 256 agents per task is ~40 us,
 // well above TBB's cost and still thousands of tasks at N = 1e6.
 constexpr std::size_t kBoidGrain = 256;
-
-struct Sums {
-  double v[3] = {0, 0, 0};    // neighbours' velocities
-  double d[3] = {0, 0, 0};    // offsets to the neighbours
-  double sep[3] = {0, 0, 0};  // sum of -d / |d|^2 within the separation radius
-  int count = 0;
-};
 
 }  // namespace
 
@@ -59,62 +54,29 @@ std::string Boids::describe() const {
 void Boids::accumulate(const ForceState& s, double* a) const {
   const Neighbors* nb = s.neighbors;
   if (!nb || s.n() == 0) return;
+  if (detail::boids_by_cells(d_, s, a)) return;  // metric neighbours on a dense grid
   const PointsView pts = s.points();
   const std::size_t st = s.stride();
   const double* v = s.v;
-  const double rs2 = d_.separation_radius * d_.separation_radius;
-  const bool fov = d_.fov_cos > -1.0;
-  const int dims = d_.dimensions;
+  const detail::RuleParams rp = detail::rule_params(d_);
   parallel_for(s.n(), kBoidGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
+      const double xi[3] = {pts(i, 0), pts(i, 1), pts(i, 2)};
       const double vi[3] = {v[i], v[st + i], v[2 * st + i]};
-      const double speed = std::sqrt(vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]);
-      Sums m;
-      // Field of view: j is seen when cos(angle to j) >= fov_cos, i.e.
-      // dot >= c |v| |d|, tested on squares (no square root per pair):
-      // c >= 0 needs dot >= 0 and dot^2 >= c^2 v^2 d^2; c < 0 rejects only
-      // dot < 0 with dot^2 > c^2 v^2 d^2.
-      const double c2v2 = d_.fov_cos * d_.fov_cos * speed * speed;
-      const bool front_only = d_.fov_cos >= 0.0;
+      const double speed2 = vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2];
+      const double c2v2 = rp.c2 * speed2;
+      const bool use_fov = rp.fov && speed2 > 0.0;
+      detail::RuleSums m;
       auto visit = [&](std::uint32_t j, double dx, double dy, double dz, double d2) {
-        if (fov && speed > 0.0) {
-          const double dot = vi[0] * dx + vi[1] * dy + vi[2] * dz;
-          const bool wide = dot * dot >= c2v2 * d2;
-          if (front_only ? (dot < 0.0 || !wide) : (dot < 0.0 && wide && dot * dot > c2v2 * d2)) return;
-        }
-        ++m.count;
-        m.v[0] += v[j], m.v[1] += v[st + j], m.v[2] += v[2 * st + j];
-        m.d[0] += dx, m.d[1] += dy, m.d[2] += dz;
-        // Coincident agents push with no defined direction: left out.
-        if (d2 < rs2 && d2 > 0.0) {
-          const double inv = 1.0 / d2;
-          m.sep[0] -= dx * inv, m.sep[1] -= dy * inv, m.sep[2] -= dz * inv;
-        }
+        if (use_fov && !detail::seen(rp, c2v2, vi[0] * dx + vi[1] * dy + vi[2] * dz, d2)) return;
+        detail::add_neighbour(rp, m, dx, dy, dz, d2, v[j], v[st + j], v[2 * st + j]);
       };
       if (d_.topological > 0)
         nb->for_each_nearest(pts, i, d_.topological, visit);
       else
         nb->for_each(pts, i, d_.radius, visit);
-      double steer[3] = {0, 0, 0};
-      if (m.count > 0) {
-        const double inv = 1.0 / m.count;
-        for (int c = 0; c < 3; ++c)
-          steer[c] = d_.separation * m.sep[c] + d_.alignment * (m.v[c] * inv - vi[c]) + d_.cohesion * m.d[c] * inv;
-      }
-      const double f2 = steer[0] * steer[0] + steer[1] * steer[1] + steer[2] * steer[2];
-      if (f2 > d_.max_force * d_.max_force) {
-        const double k = d_.max_force / std::sqrt(f2);
-        for (double& c : steer) c *= k;
-      }
-      if (d_.boundary == FlockBoundary::Walls) {
-        // Containment after the limit: walls must win over any steering.
-        for (int c = 0; c < dims; ++c) {
-          const double x = pts(i, c), lo = d_.box_min[c] + d_.wall_margin, hi = d_.box_max[c] - d_.wall_margin;
-          if (x < lo) steer[c] += d_.wall_strength * (lo - x);
-          if (x > hi) steer[c] -= d_.wall_strength * (x - hi);
-        }
-      }
-      if (dims == 2) steer[2] = 0.0;
+      double steer[3];
+      detail::finish_steering(d_, xi, vi, m, steer);
       for (int c = 0; c < 3; ++c) a[c * st + i] += steer[c];
     }
   });

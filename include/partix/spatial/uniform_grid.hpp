@@ -48,6 +48,10 @@ class UniformGrid {
 
   // Particle indices in cell order (the permutation that reorders a store).
   std::span<const std::uint32_t> order() const { return index_; }
+  // Dense mode: cell c = ix + nx (iy + ny iz) holds order()[starts[c] ..
+  // starts[c + 1]). For kernels that batch the work of a whole cell.
+  std::span<const std::uint32_t> cell_starts() const { return start_; }
+  const PeriodicBox& box() const { return box_; }
   Mode mode() const { return mode_; }
   std::string_view mode_name() const { return mode_ == Mode::Dense ? "dense cells" : "hashed cells"; }
   // Dense: cells; hashed: buckets.
