@@ -31,6 +31,7 @@ include(PartixWarnings)
 
 find_package(TBB REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nanoflann REQUIRED)
 find_package(tomlplusplus REQUIRED)
 
 add_subdirectory(engine)

@@ -3,7 +3,7 @@ find_package(benchmark REQUIRED)
 set(PARTIX_BENCHMARKS bench_integrators bench_neighbors bench_store bench_gravity bench_work_precision bench_energy_drift bench_boids)
 foreach(name IN LISTS PARTIX_BENCHMARKS)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE partix benchmark::benchmark partix_flags)
+  target_link_libraries(${name} PRIVATE partix_scene benchmark::benchmark partix_flags)
   if(PARTIX_BUILD_TESTS)
     # Every benchmark runs once at a tiny size in the test suite, so the
     # programs keep working; the figures come from full runs by hand.

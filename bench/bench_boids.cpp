@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "bench_common.hpp"
-#include "partix/partix.hpp"
+#include "partix/partix_scene.hpp"
 #include "partix/spatial/neighbors.hpp"
 
 namespace {

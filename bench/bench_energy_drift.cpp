@@ -20,7 +20,7 @@
 
 #include "../tests/test_util.hpp"
 #include "bench_common.hpp"
-#include "partix/partix.hpp"
+#include "partix/partix_scene.hpp"
 
 int main(int argc, char** argv) {
   std::string out = "energy_drift.csv";

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "bench_common.hpp"
-#include "partix/partix.hpp"
+#include "partix/partix_scene.hpp"
 
 namespace {
 
@@ -42,18 +42,23 @@ void barnes_hut(benchmark::State& st, GravityPrecision precision) {
                                 .precision = precision});
   const auto& k = static_cast<const BarnesHutGravity&>(*sys->kernels()[0]);
   std::vector<double> a(sys->store().vec_len());
-  const ForceState fs{sys->store(), sys->store().vec(Attr::Position), sys->store().vec(Attr::Velocity), 0.0};
-  double build = 0, walk = 0;
+  const double* x = sys->store().vec(Attr::Position);
+  const double* v = sys->store().vec(Attr::Velocity);
+  // One derivative evaluation as the integrator asks for it: the system
+  // builds its octree from the state, then the kernel walks it.
+  double walk = 0;
   for (auto _ : st) {
-    arena.execute([&] { k.accumulate(fs, a.data()); });
-    build += k.stats().build_s, walk += k.stats().walk_s;
+    arena.execute([&] { sys->accelerations(x, v, 0.0, a.data()); });
+    walk += k.stats().walk_s;
   }
   const double it = static_cast<double>(st.iterations());
+  const Profile::Entry* tree = sys->profile().find("octree");
+  const double build = tree ? tree->total_s : 0.0;
   bench::rate(st, "interactions_per_second", k.stats().interactions);
   st.counters["interactions_per_particle"] = k.stats().interactions / static_cast<double>(n);
   st.counters["build_s"] = build / it;
   st.counters["walk_s"] = walk / it;
-  st.counters["tree_bytes_per_particle"] = static_cast<double>(k.bytes()) / static_cast<double>(n);
+  st.counters["tree_bytes_per_particle"] = sys->spatial_bytes_per_particle();
 }
 
 }  // namespace

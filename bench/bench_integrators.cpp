@@ -6,7 +6,7 @@
 #include <string>
 
 #include "bench_common.hpp"
-#include "partix/partix.hpp"
+#include "partix/partix_scene.hpp"
 
 namespace {
 

@@ -10,7 +10,7 @@
 
 #include "../tests/integrator_scenes.hpp"
 #include "../tests/test_util.hpp"
-#include "partix/partix.hpp"
+#include "partix/partix_scene.hpp"
 
 namespace partix::bench {
 

@@ -1,7 +1,14 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
+# Two export sets, so a host of the engine alone (partix::partix) needs
+# none of the scene library's dependencies (toml++).
 install(TARGETS partix EXPORT partixTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS partix_scene EXPORT partixSceneTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
@@ -11,6 +18,7 @@ if(TARGET partix_cli)
   install(TARGETS partix_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 install(EXPORT partixTargets NAMESPACE partix:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/partix)
+install(EXPORT partixSceneTargets NAMESPACE partix:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/partix)
 
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/partixConfig.cmake.in
   ${PROJECT_BINARY_DIR}/partixConfig.cmake

@@ -1,52 +1,50 @@
-add_library(partix
-  core/error.cpp
-  core/parallel.cpp
-  core/particle_store.cpp
-  forces/central_attractor.cpp
-  forces/boids.cpp
-  forces/boids_cells.cpp
-  forces/drag.cpp
-  forces/gravity_direct.cpp
-  forces/gravity_tree.cpp
-  forces/flock_measures.cpp
-  forces/springs.cpp
-  forces/uniform_field.cpp
-  integrate/adaptive.cpp
-  integrate/explicit.cpp
-  integrate/implicit.cpp
-  integrate/registry.cpp
-  integrate/symplectic.cpp
-  io/csv.cpp
-  spatial/octree.cpp
-  scene/build.cpp
-  scene/initial_conditions.cpp
-  scene/loader.cpp
-  scene/toml_reader.cpp
-  spatial/kdtree.cpp
-  spatial/neighbors.cpp
-  spatial/uniform_grid.cpp
-  spatial/verlet_list.cpp
-  system/collider.cpp
-  system/emitter.cpp
-  system/neighbors_phase.cpp
-  system/profile.cpp
-  system/system.cpp
-)
+# Two libraries and the program:
+#   partix::partix  store, spatial, forces, integrators, system, scene
+#                   descriptions and generators: no file I/O, no TOML
+#   partix::scene   TOML scene files and outputs, on top of partix::partix
+#   partix          the command-line program
+# Sources are collected by folder, so a plug-in is one new file: its
+# PARTIX_PLUGIN registration is found by the build (cmake/PartixPlugins.cmake).
+include(PartixPlugins)
+
+set(_engine_dirs core plugin spatial forces integrate system scene colliders emit)
+set(PARTIX_ENGINE_SOURCES "")
+foreach(dir IN LISTS _engine_dirs)
+  file(GLOB _found CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  list(APPEND PARTIX_ENGINE_SOURCES ${_found})
+endforeach()
+list(SORT PARTIX_ENGINE_SOURCES)
+
+add_library(partix ${PARTIX_ENGINE_SOURCES})
 add_library(partix::partix ALIAS partix)
+partix_collect_plugins(partix register_engine_plugins ${CMAKE_CURRENT_BINARY_DIR}/engine_plugins.cpp
+                       ${PARTIX_ENGINE_SOURCES})
 target_include_directories(partix PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(partix
-  PUBLIC TBB::tbb
-  PRIVATE Eigen3::Eigen tomlplusplus::tomlplusplus $<BUILD_INTERFACE:partix_flags>)
+  PUBLIC TBB::tbb nanoflann::nanoflann
+  PRIVATE Eigen3::Eigen $<BUILD_INTERFACE:partix_flags>)
 target_compile_features(partix PUBLIC cxx_std_20)
 # The gravity sums are simd reductions (#pragma omp simd): their order is
 # fixed at compile time, so results stay identical for any thread count.
 set_source_files_properties(forces/gravity_direct.cpp forces/gravity_tree.cpp forces/boids_cells.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)
 
+file(GLOB PARTIX_SCENE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/load/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
+list(SORT PARTIX_SCENE_SOURCES)
+add_library(partix_scene ${PARTIX_SCENE_SOURCES})
+add_library(partix::scene ALIAS partix_scene)
+set_target_properties(partix_scene PROPERTIES EXPORT_NAME scene)
+partix_collect_plugins(partix_scene register_scene_plugins ${CMAKE_CURRENT_BINARY_DIR}/scene_plugins.cpp
+                       ${PARTIX_SCENE_SOURCES})
+target_link_libraries(partix_scene
+  PUBLIC partix
+  PRIVATE tomlplusplus::tomlplusplus $<BUILD_INTERFACE:partix_flags>)
+
 if(PARTIX_BUILD_CLI)
   find_package(CLI11 REQUIRED)
-  add_executable(partix_cli cli/main.cpp cli/run.cpp cli/info.cpp cli/progress.cpp)
+  file(GLOB _cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+  add_executable(partix_cli ${_cli_sources})
   set_target_properties(partix_cli PROPERTIES OUTPUT_NAME partix)
-  target_link_libraries(partix_cli PRIVATE partix CLI11::CLI11 partix_flags)
+  target_link_libraries(partix_cli PRIVATE partix_scene CLI11::CLI11 partix_flags)
 endif()

@@ -22,7 +22,7 @@ add_executable(partix_tests
   test_neighbors.cpp
   test_neighbors_system.cpp
 )
-target_link_libraries(partix_tests PRIVATE partix GTest::gtest_main partix_flags)
+target_link_libraries(partix_tests PRIVATE partix_scene GTest::gtest_main partix_flags)
 target_compile_definitions(partix_tests PRIVATE
   PARTIX_EXE="$<TARGET_FILE:partix_cli>"
   PARTIX_SCENES="${PROJECT_SOURCE_DIR}/scenes")

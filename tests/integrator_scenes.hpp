@@ -5,7 +5,7 @@
 #include <numbers>
 #include <string>
 
-#include "partix/partix.hpp"
+#include "partix/partix_scene.hpp"
 
 namespace partix::test {
 

@@ -91,8 +91,9 @@ TEST(Cli, StepsZeroWritesInitialStateWithAccelerations) {
   std::getline(in, header);
   std::getline(in, row0);
   std::getline(in, row1);
-  EXPECT_EQ(header, "id,x,y,z,vx,vy,vz,ax,ay,az");
-  EXPECT_EQ(row1, "1,1,0,0,0,0,0,-1,0,0");  // a = -k x / m at x = 1
+  // Every allocated attribute is a column: the anchor body is pinned.
+  EXPECT_EQ(header, "id,x,y,z,vx,vy,vz,ax,ay,az,pinned");
+  EXPECT_EQ(row1, "1,1,0,0,0,0,0,-1,0,0,0");  // a = -k x / m at x = 1
   EXPECT_TRUE(fs::exists(out / "diagnostics.csv"));
 }
 
@@ -137,7 +138,8 @@ TEST(Cli, ValidateAndInfo) {
   EXPECT_HAS(i.output, "  springs");
   EXPECT_HAS(i.output, "pinned");
   EXPECT_HAS(i.output, "mass          uniform");
-  EXPECT_HAS(i.output, "bytes       81 per particle");
+  // 81 B of attributes plus 48 B for the last good state (rollback).
+  EXPECT_HAS(i.output, "bytes       129 per particle in the store (with the last good state)");
 }
 
 }  // namespace

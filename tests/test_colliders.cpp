@@ -19,6 +19,13 @@ ParticleStore one_particle(Vec3 x, Vec3 v, double radius = 0.0) {
   return s;
 }
 
+// Builds the colliders and resolves them once, as the collide phase does.
+std::size_t resolve(std::initializer_list<ColliderDesc> descs, ParticleStore& s) {
+  std::vector<std::unique_ptr<Collider>> built;
+  for (const ColliderDesc& d : descs) built.push_back(d.build());
+  return resolve_collisions(built, s);
+}
+
 Vec3 pos(const ParticleStore& s) {
   return {s.component(Attr::Position, 0)[0], s.component(Attr::Position, 1)[0], s.component(Attr::Position, 2)[0]};
 }
@@ -29,8 +36,7 @@ Vec3 vel(const ParticleStore& s) {
 TEST(Colliders, PlaneRestitutionReversesNormalVelocity) {
   for (double e : {0.0, 0.3, 1.0}) {
     ParticleStore s = one_particle({0.2, 0, -0.01}, {0.5, 0, -4.0});
-    const ColliderDesc c[] = {PlaneDesc{.restitution = e}};
-    EXPECT_EQ(resolve_collisions(c, s), 1u);
+    EXPECT_EQ(resolve({PlaneDesc{.restitution = e}}, s), 1u);
     EXPECT_DOUBLE_EQ(vel(s).z, 4.0 * e);
     EXPECT_DOUBLE_EQ(vel(s).x, 0.5);  // frictionless: tangential kept
     EXPECT_DOUBLE_EQ(pos(s).z, 0.0);
@@ -40,35 +46,30 @@ TEST(Colliders, PlaneRestitutionReversesNormalVelocity) {
 TEST(Colliders, CoulombFrictionRemovesTangentialImpulse) {
   // Impulse mu (1 + e) |vn| = 0.2 * 1.5 * 4 = 1.2 taken from vt = 2.
   ParticleStore s = one_particle({0, 0, -0.01}, {2.0, 0, -4.0});
-  const ColliderDesc c[] = {PlaneDesc{.restitution = 0.5, .friction = 0.2}};
-  resolve_collisions(c, s);
+  resolve({PlaneDesc{.restitution = 0.5, .friction = 0.2}}, s);
   EXPECT_NEAR(vel(s).x, 0.8, 1e-14);
   EXPECT_NEAR(vel(s).z, 2.0, 1e-14);
   // Strong friction stops sliding but never reverses it.
   ParticleStore t = one_particle({0, 0, -0.01}, {0.1, 0, -4.0});
-  const ColliderDesc sticky[] = {PlaneDesc{.restitution = 0.5, .friction = 1.0}};
-  resolve_collisions(sticky, t);
+  resolve({PlaneDesc{.restitution = 0.5, .friction = 1.0}}, t);
   EXPECT_EQ(vel(t).x, 0.0);
 }
 
 TEST(Colliders, RadiusKeepsTheSurfaceOutside) {
   ParticleStore s = one_particle({0, 0, 0.05}, {0, 0, -1.0}, 0.1);
-  const ColliderDesc c[] = {PlaneDesc{.restitution = 1.0}};
-  resolve_collisions(c, s);
+  resolve({PlaneDesc{.restitution = 1.0}}, s);
   EXPECT_DOUBLE_EQ(pos(s).z, 0.1);
   EXPECT_DOUBLE_EQ(vel(s).z, 1.0);
 }
 
 TEST(Colliders, BoxContainerAndObstacle) {
   ParticleStore in = one_particle({1.2, 0.0, -1.5}, {1.0, 0.0, -1.0});
-  const ColliderDesc container[] = {BoxDesc{.inside = true, .restitution = 1.0}};
-  EXPECT_EQ(resolve_collisions(container, in), 1u);
+  EXPECT_EQ(resolve({BoxDesc{.inside = true, .restitution = 1.0}}, in), 1u);
   EXPECT_EQ(pos(in), (Vec3{1.0, 0.0, -1.0}));
   EXPECT_EQ(vel(in), (Vec3{-1.0, 0.0, 1.0}));  // corner: both faces respond
 
   ParticleStore out = one_particle({0.9, 0.0, 0.0}, {-2.0, 0.0, 0.0});
-  const ColliderDesc obstacle[] = {BoxDesc{.inside = false, .restitution = 0.5}};
-  resolve_collisions(obstacle, out);
+  resolve({BoxDesc{.inside = false, .restitution = 0.5}}, out);
   EXPECT_DOUBLE_EQ(pos(out).x, 1.0);  // out through the nearest face
   EXPECT_DOUBLE_EQ(vel(out).x, 1.0);
 }

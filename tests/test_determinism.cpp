@@ -22,11 +22,11 @@ std::vector<std::string> scene_files() {
 void shrink(SceneDesc& s) {
   auto cap = [](std::int64_t& n, std::int64_t most) { n = std::min(n, most); };
   for (GeneratorDesc& g : s.generators) {
-    if (auto* p = std::get_if<PlummerDesc>(&g)) cap(p->count, 6000);
-    if (auto* u = std::get_if<UniformBoxDesc>(&g)) cap(u->count, 6000);
-    if (auto* d = std::get_if<DiskGalaxyDesc>(&g))
+    if (auto* p = g.get_if<PlummerDesc>()) cap(p->count, 6000);
+    if (auto* u = g.get_if<UniformBoxDesc>()) cap(u->count, 6000);
+    if (auto* d = g.get_if<DiskGalaxyDesc>())
       cap(d->disk_count, 3000), cap(d->bulge.count, 500), cap(d->halo.count, 1500);
-    if (auto* pr = std::get_if<GalaxyPairDesc>(&g))
+    if (auto* pr = g.get_if<GalaxyPairDesc>())
       cap(pr->galaxy.disk_count, 2000), cap(pr->galaxy.bulge.count, 300), cap(pr->galaxy.halo.count, 700);
   }
 }
@@ -64,9 +64,7 @@ TEST(Determinism, LockstepOneVersusManyThreadsEveryStep) {
   s.forces.push_back(DragDesc{.linear = 0.01, .quadratic = 0.01});
   s.forces.push_back(CentralAttractorDesc{.gm = 3.0, .center = {10, 0, -2}, .softening = 0.1});
   s.emitters.push_back(EmitterDesc{.rate = 2e6,
-                                   .shape = EmitShape::Box,
-                                   .box_min = {-1, -1, -1},
-                                   .box_max = {1, 1, 1},
+                                   .shape = BoxShape{.min = {-1, -1, -1}, .max = {1, 1, 1}},
                                    .cone_angle = 90,
                                    .lifetime = 0.01,
                                    .lifetime_spread = 0.005});

@@ -25,7 +25,8 @@ struct Field {
 Field evaluate(const System& sys, const ForceKernel& k) {
   const ParticleStore& s = sys.store();
   Field f{std::vector<double>(s.vec_len(), 0.0), std::vector<double>(s.size(), 0.0)};
-  const ForceState fs{s, s.vec(Attr::Position), s.vec(Attr::Velocity), 0.0};
+  const test::KernelState ks(s, k);
+  const ForceState& fs = ks.state;
   k.accumulate(fs, f.a.data());
   if (auto* d = dynamic_cast<const DirectGravity*>(&k)) d->potentials(fs, f.phi.data());
   if (auto* b = dynamic_cast<const BarnesHutGravity*>(&k)) b->potentials(fs, f.phi.data());
@@ -110,7 +111,8 @@ TEST(Gravity, TreePotentialMatchesDirect) {
   auto sys = plummer(kReduced ? 1000 : 5000, {.solver = GravitySolver::Direct});
   const ForceState fs{sys->store(), sys->store().vec(Attr::Position), sys->store().vec(Attr::Velocity), 0.0};
   const double w_direct = sys->kernels()[0]->potential(fs);
-  const double w_tree = BarnesHutGravity({.theta = 0.5}).potential(fs);
+  const BarnesHutGravity tree({.theta = 0.5});
+  const double w_tree = tree.potential(test::KernelState(sys->store(), tree).state);
   EXPECT_NEAR(w_tree / w_direct, 1.0, 1e-4);
   EXPECT_NEAR(w_direct, -0.5, 0.03);  // a Plummer sphere in N-body units has W = -1/2
 }

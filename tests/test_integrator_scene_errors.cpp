@@ -2,7 +2,7 @@
 // generator: type, range, unknown keys, file:line in the message.
 #include <gtest/gtest.h>
 
-#include "partix/partix.hpp"
+#include "partix/partix_scene.hpp"
 
 namespace partix {
 namespace {
@@ -30,7 +30,8 @@ TEST(IntegratorSceneErrors, AdaptiveKeys) {
   EXPECT_HAS(error_of(head + "factor_min = 1\n"), "'simulation.adaptive.factor_min'");
   EXPECT_HAS(error_of(head + "factor_max = 0.5\n"), "'simulation.adaptive.factor_max': expected a number > 1");
   EXPECT_HAS(error_of(head + "max_rejections = 0\n"), "'simulation.adaptive.max_rejections'");
-  EXPECT_HAS(error_of(head + "base = \"dopri5\"\n"), "'simulation.adaptive.base': expected one of \"euler\"");
+  EXPECT_HAS(error_of(head + "base = \"dopri5\"\n"),
+             "'simulation.adaptive.base': expected one of \"backward-euler\", \"euler\"");
   EXPECT_HAS(error_of(head + "richardson = 1\n"), "'simulation.adaptive.richardson': expected true or false");
   EXPECT_HAS(error_of(head + "tolerance = 1e-6\n"),
              "bad.toml:4:13: key 'simulation.adaptive.tolerance': unknown key (known keys here: atol, base");
@@ -58,7 +59,8 @@ TEST(IntegratorSceneErrors, ClothKeys) {
   EXPECT_HAS(error_of(head + "bend_stiffness = -1\n"), "'generators[0].bend_stiffness': expected a number >= 0");
   EXPECT_HAS(error_of(head + "pin_corners = \"yes\"\n"), "expected true or false");
   EXPECT_HAS(error_of(head + "pin_edge = true\n"), "'generators[0].pin_edge': unknown key");
-  EXPECT_HAS(error_of("[[generators]]\ntype = \"sheet\"\n"), "expected one of \"rope\", \"orbit\", \"cloth\"");
+  EXPECT_HAS(error_of("[[generators]]\ntype = \"sheet\"\n"),
+             "expected one of \"cloth\", \"disk_galaxy\", \"galaxy_pair\", \"orbit\", \"plummer\", \"rope\"");
   // Springs after a cloth index the cloth's particles: 4 of a 2x2 cloth.
   EXPECT_HAS(error_of(head + "count = 2\n[[forces]]\ntype = \"springs\"\nstiffness = 1\npairs = [[0, 4]]\n"),
              "of the 4 the scene places");

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <random>
 
-#include "partix/partix.hpp"
+#include "partix/partix_scene.hpp"
 
 namespace partix {
 namespace {

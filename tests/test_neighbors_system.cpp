@@ -7,7 +7,7 @@
 
 #include "neighbor_points.hpp"
 #include "partix/core/parallel.hpp"
-#include "partix/partix.hpp"
+#include "partix/partix_scene.hpp"
 #include "partix/spatial/brute_force.hpp"
 #include "partix/spatial/neighbors.hpp"
 #include "test_util.hpp"

@@ -44,7 +44,7 @@ SceneDesc fountain(double rate, double lifetime, double dt) {
   s.system.dt = dt;
   s.system.integrator = "semi-implicit-euler";
   s.emitters.push_back(EmitterDesc{
-      .rate = rate, .shape = EmitShape::Sphere, .radius = 0.1, .speed = 5.0, .cone_angle = 20.0, .lifetime = lifetime});
+      .rate = rate, .shape = SphereShape{.radius = 0.1}, .speed = 5.0, .cone_angle = 20.0, .lifetime = lifetime});
   s.forces.push_back(UniformFieldDesc{});
   s.colliders.push_back(PlaneDesc{});
   return s;

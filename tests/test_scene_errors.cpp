@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "partix/partix.hpp"
+#include "partix/partix_scene.hpp"
 
 namespace partix {
 namespace {
@@ -45,7 +45,7 @@ TEST(SceneErrors, OutOfRangeValues) {
   EXPECT_HAS(error_of("[particles]\nmass = -1\n"), "key 'particles.mass': expected a number > 0, got -1");
   EXPECT_HAS(error_of("[[bodies]]\nposition = [0,0,0]\nmass = -2.0\n"), "key 'bodies[0].mass'");
   EXPECT_HAS(error_of("[[colliders]]\ntype = \"plane\"\nrestitution = 1.5\n"), "expected a number in [0, 1]");
-  EXPECT_HAS(error_of("[simulation]\nintegrator = \"verlet2\"\n"), "expected one of \"euler\"");
+  EXPECT_HAS(error_of("[simulation]\nintegrator = \"verlet2\"\n"), "expected one of \"backward-euler\", \"bs32\"");
   EXPECT_HAS(error_of("[[generators]]\ntype = \"orbit\"\neccentricity = 1.0\n"), "in [0, 1)");
   EXPECT_HAS(error_of("[cull]\nbounds_min = [0,0,0]\nbounds_max = [1,-1,1]\n"), "below the maximum");
 }

@@ -4,9 +4,26 @@
 #include <memory>
 #include <vector>
 
-#include "partix/partix.hpp"
+#include "partix/partix_scene.hpp"
+#include "partix/spatial/octree.hpp"
 
 namespace partix::test {
+
+// A kernel evaluated on its own, outside a System's step, at the store's
+// current state: with the octree the system would build for it.
+struct KernelState {
+  Octree tree;
+  ForceState state;
+  KernelState(const ParticleStore& s, const ForceKernel& k)
+      : state{s, s.vec(Attr::Position), s.vec(Attr::Velocity), 0.0} {
+    const OctreeNeeds o = k.needs().octree;
+    if (!o.active()) return;
+    const double* x = s.vec(Attr::Position);
+    tree.build(x, x + s.stride(), x + 2 * s.stride(), s.has(Attr::Mass) ? s.scalar(Attr::Mass) : nullptr,
+               s.uniform_mass(), s.size(), {.leaf_size = o.leaf_size, .theta = o.theta});
+    state.octree = &tree;
+  }
+};
 
 // A hash of the whole state (ids, positions, velocities, bitwise).
 inline std::uint64_t state_hash(const ParticleStore& s) {

@@ -26,5 +26,6 @@ struct RunOptions {
 int run(const RunOptions& o);
 int validate(const std::string& scene, const std::vector<std::string>& sets);
 int info(const std::string& scene, const std::vector<std::string>& sets);
+int plugins(bool markdown);
 
 }  // namespace partix::cli

@@ -1,17 +1,21 @@
 #include <cstdio>
 
 #include "commands.hpp"
-#include "partix/partix.hpp"
-#include "partix/spatial/neighbors.hpp"
+#include "partix/partix_scene.hpp"
 
 namespace partix::cli {
 namespace {
 
-void print_spatial(const System& sys) {
-  if (const Neighbors* nb = sys.neighbors())
-    std::printf("spatial     %s\n", nb->describe().c_str());
-  else
-    std::printf("spatial     none (no kernel of this scene needs neighbour search or an octree)\n");
+const char* type_name(AttrType t) {
+  switch (t) {
+    case AttrType::F64:
+      return "f64";
+    case AttrType::U64:
+      return "u64";
+    case AttrType::U8:
+      return "u8";
+  }
+  return "?";
 }
 
 }  // namespace
@@ -29,25 +33,27 @@ int info(const std::string& path, const std::vector<std::string>& sets) {
     std::printf("kernels     %s\n", sys->kernels().empty() ? "none" : "");
     for (const auto& k : sys->kernels()) std::printf("  %s\n", k->describe().c_str());
     std::printf("colliders   %zu\n", sys->colliders().size());
-    bool octree = false;
-    for (const auto& k : sys->kernels()) octree |= k->needs().spatial == Spatial::Octree;
-    if (octree)
-      std::printf("spatial     octree, owned by the gravity kernel and built at every force evaluation\n");
-    else
-      print_spatial(*sys);
+    for (const auto& c : sys->colliders()) std::printf("  %s\n", c->describe().c_str());
+    const std::vector<std::string> spatial = sys->describe_spatial();
+    if (spatial.empty())
+      std::printf("spatial     none (no kernel of this scene needs neighbour search or an octree)\n");
+    for (const std::string& line : spatial) std::printf("spatial     %s\n", line.c_str());
     std::printf("attributes\n");
-    for (int k = 0; k < kAttrCount; ++k) {
-      const Attr a = static_cast<Attr>(k);
-      if (!st.has(a)) continue;
-      const AttrInfo i = attr_info(a);
-      std::printf("  %-13s %d x %-6s %3d B/particle\n", std::string(i.name).c_str(), i.components,
-                  i.bytes_per_component == 8 ? (a == Attr::Id ? "u64" : "f64") : "u8",
-                  i.components * i.bytes_per_component);
+    for (Attr a : st.attributes()) {
+      const AttrInfo& i = attr_info(a);
+      std::printf("  %-13s %d x %-6s %3d B/particle\n", std::string(i.name).c_str(), i.components, type_name(i.type),
+                  i.bytes());
     }
     if (!st.has(Attr::Mass)) std::printf("  mass          uniform, one scalar (%g), no array\n", st.uniform_mass());
-    std::printf("bytes       %zu per particle in the store\n", st.bytes_per_particle());
-    if (const Neighbors* nb = sys->neighbors())
-      std::printf("            %.1f per particle in neighbour search\n", nb->bytes_per_particle());
+    if (scene.system.rollback)
+      std::printf(
+          "  last good     2 x 3 x f64     48 B/particle (position and velocity of the step's start; "
+          "simulation.rollback = false drops them)\n");
+    std::printf("bytes       %zu per particle in the store%s\n",
+                st.bytes_per_particle() + (scene.system.rollback ? 48 : 0),
+                scene.system.rollback ? " (with the last good state)" : "");
+    if (const double b = sys->spatial_bytes_per_particle(); b > 0)
+      std::printf("            %.1f per particle in spatial structures\n", b);
     return 0;
   } catch (const SceneError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

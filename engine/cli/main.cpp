@@ -27,7 +27,13 @@ int main(int argc, char** argv) {
   info->add_option("scene", scene, "scene file (TOML)")->required();
   info->add_option("--set", sets, "override a scene key: section.key=value")->take_all();
 
+  bool markdown = false;
+  CLI::App* plugins =
+      app.add_subcommand("plugins", "list every registered kernel, generator, collider, shape, integrator");
+  plugins->add_flag("--markdown", markdown, "print the scene-reference tables in Markdown");
+
   CLI11_PARSE(app, argc, argv);
+  if (plugins->parsed()) return partix::cli::plugins(markdown);
   if (run->parsed()) return partix::cli::run(ro);
   if (validate->parsed()) return partix::cli::validate(scene, sets);
   return partix::cli::info(scene, sets);

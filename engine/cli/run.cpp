@@ -6,7 +6,7 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "partix/partix.hpp"
+#include "partix/partix_scene.hpp"
 #include "progress.hpp"
 
 namespace partix::cli {
@@ -37,7 +37,7 @@ void apply_cli_overrides(const RunOptions& o, SceneDesc& s) {
 void write_profile(const System& sys, const std::string& dir, bool print) {
   const std::string path = dir + "/profile.csv";
   std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw std::runtime_error(path + ": cannot open for writing");
+  if (!f) throw OutputError(path + ": cannot open for writing");
   std::fputs("phase,calls,total_s\n", f);
   if (print) std::fprintf(stderr, "%-22s %10s %12s\n", "phase", "calls", "total_s");
   for (const auto& e : sys.profile().entries()) {
@@ -54,7 +54,7 @@ void write_counters(const System& sys, const std::string& dir, bool print) {
   const StepCounters c = sys.counters();
   const std::string path = dir + "/counters.csv";
   std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw std::runtime_error(path + ": cannot open for writing");
+  if (!f) throw OutputError(path + ": cannot open for writing");
   std::fputs(
       "integrator,accepted,rejected,evaluations,jacobian_products,newton_iterations,cg_iterations,cg_unconverged\n", f);
   std::fprintf(f, "%s,%lld,%lld,%lld,%lld,%lld,%lld,%lld\n", std::string(sys.integrator().name()).c_str(),

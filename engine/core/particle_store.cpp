@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <stdexcept>
 
 #include "partix/core/parallel.hpp"
 
@@ -33,8 +34,8 @@ void rewrite_column(AlignedBuffer& col, AlignedBuffer& scratch, int comps, std::
 
 template <class Op>
 void rewrite_any(AlignedBuffer& col, AlignedBuffer& scratch, Attr a, std::size_t stride, std::size_t size, Op&& op) {
-  const AttrInfo info = attr_info(a);
-  if (info.bytes_per_component == 8)
+  const AttrInfo& info = attr_info(a);
+  if (info.bytes_per_component() == 8)
     rewrite_column<std::uint64_t>(col, scratch, info.components, stride, size, op);
   else
     rewrite_column<std::uint8_t>(col, scratch, info.components, stride, size, op);
@@ -43,8 +44,8 @@ void rewrite_any(AlignedBuffer& col, AlignedBuffer& scratch, Attr a, std::size_t
 // Columns of one shape share a scratch buffer, so swapping never leaves a
 // small buffer where a large one is needed next.
 std::size_t scratch_class(Attr a) {
-  const AttrInfo i = attr_info(a);
-  return i.components == 3 ? 0 : i.bytes_per_component == 8 ? 1 : 2;
+  const AttrInfo& i = attr_info(a);
+  return i.components == 3 ? 0 : i.bytes_per_component() == 8 ? 1 : 2;
 }
 
 }  // namespace
@@ -52,29 +53,26 @@ std::size_t scratch_class(Attr a) {
 ParticleStore::ParticleStore() { allocate(kCoreAttrs); }
 
 std::size_t ParticleStore::column_bytes(Attr a, std::size_t stride) const {
-  const AttrInfo info = attr_info(a);
-  return stride * static_cast<std::size_t>(info.components * info.bytes_per_component);
+  return stride * static_cast<std::size_t>(attr_info(a).bytes());
 }
 
 void ParticleStore::allocate(Attr a) {
   if (has(a)) return;
+  if (static_cast<int>(a) >= attr_count()) throw std::invalid_argument("ParticleStore: attribute id not registered");
   allocated_.insert(a);
   column(a).reset(column_bytes(a, stride_));
 }
 
 void ParticleStore::allocate(AttrSet attrs) {
-  for (int k = 0; k < kAttrCount; ++k)
-    if (attrs.contains(static_cast<Attr>(k))) allocate(static_cast<Attr>(k));
+  for (Attr a : attrs) allocate(a);
 }
 
 void ParticleStore::grow_to(std::size_t capacity) {
   const std::size_t new_stride = round_stride(capacity);
   if (new_stride <= stride_) return;
-  for (int k = 0; k < kAttrCount; ++k) {
-    const Attr a = static_cast<Attr>(k);
-    if (!has(a)) continue;
-    const AttrInfo info = attr_info(a);
-    const std::size_t elem = static_cast<std::size_t>(info.bytes_per_component);
+  for (Attr a : allocated_) {
+    const AttrInfo& info = attr_info(a);
+    const std::size_t elem = static_cast<std::size_t>(info.bytes_per_component());
     AlignedBuffer out(column_bytes(a, new_stride));
     for (int c = 0; c < info.components; ++c)
       if (size_ > 0)
@@ -83,6 +81,7 @@ void ParticleStore::grow_to(std::size_t capacity) {
   }
   stride_ = new_stride;
   for (AlignedBuffer& b : scratch_) b.reset(0);  // sized for the old stride
+  for (AlignedBuffer& b : back_) b.reset(0);     // contents are never state: reallocated on use
 }
 
 void ParticleStore::reserve(std::size_t count) { grow_to(count); }
@@ -115,9 +114,7 @@ std::size_t ParticleStore::compact(std::span<const std::uint8_t> keep) {
   });
   const std::size_t kept = exclusive_scan(offsets);
   if (kept == n) return 0;
-  for (int k = 0; k < kAttrCount; ++k) {
-    const Attr a = static_cast<Attr>(k);
-    if (!has(a)) continue;
+  for (Attr a : allocated_) {
     rewrite_any(column(a), scratch_[scratch_class(a)], a, stride_, kept, [&](const auto* in, auto* out) {
       parallel_for(blocks, 1, [&](std::size_t b0, std::size_t b1) {
         for (std::size_t b = b0; b < b1; ++b) {
@@ -134,9 +131,7 @@ std::size_t ParticleStore::compact(std::span<const std::uint8_t> keep) {
 
 void ParticleStore::permute(std::span<const std::uint32_t> perm) {
   const std::size_t n = size_;
-  for (int k = 0; k < kAttrCount; ++k) {
-    const Attr a = static_cast<Attr>(k);
-    if (!has(a)) continue;
+  for (Attr a : allocated_) {
     rewrite_any(column(a), scratch_[scratch_class(a)], a, stride_, n, [&](const auto* in, auto* out) {
       parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
         for (std::size_t i = b; i < e; ++i) out[i] = in[perm[i]];
@@ -152,11 +147,31 @@ std::size_t ParticleStore::find(std::uint64_t id) const {
 
 std::size_t ParticleStore::bytes_per_particle() const {
   std::size_t bytes = 0;
-  for (int k = 0; k < kAttrCount; ++k) {
-    const Attr a = static_cast<Attr>(k);
-    if (has(a)) bytes += static_cast<std::size_t>(attr_info(a).components * attr_info(a).bytes_per_component);
-  }
+  for (Attr a : allocated_) bytes += static_cast<std::size_t>(attr_info(a).bytes());
   return bytes;
+}
+
+}  // namespace partix
+
+namespace partix {
+
+double* ParticleStore::back(Attr a) {
+  const int k = back_slot(a);
+  if (back_[k].bytes() != column(a).bytes()) back_[k].reset(column(a).bytes());
+  return reinterpret_cast<double*>(back_[k].data());
+}
+
+void ParticleStore::swap_back(Attr a) {
+  const int k = back_slot(a);
+  if (back_[k].bytes() != column(a).bytes())
+    throw std::logic_error("ParticleStore::swap_back: no back buffer of the current size");
+  swap(column(a), back_[k]);
+}
+
+int ParticleStore::back_slot(Attr a) {
+  if (a == Attr::Position) return 0;
+  if (a == Attr::Velocity) return 1;
+  throw std::invalid_argument("ParticleStore: only position and velocity have back buffers");
 }
 
 }  // namespace partix

@@ -8,6 +8,8 @@
 
 #include "partix/core/parallel.hpp"
 #include "partix/core/rng.hpp"
+#include "partix/plugin/registry.hpp"
+#include "partix/scene/scene_desc.hpp"
 #include "partix/spatial/neighbors.hpp"
 
 namespace partix {
@@ -138,3 +140,71 @@ void Boids::measures(const ForceState& s, std::vector<std::pair<std::string, dou
 }
 
 }  // namespace partix
+
+namespace partix {
+
+std::unique_ptr<ForceKernel> BoidsDesc::build(BuildContext& c) const {
+  BoidsDesc d = *this;
+  d.seed = c.scene.system.seed;
+  return std::make_unique<Boids>(d);
+}
+
+}  // namespace partix
+
+PARTIX_PLUGIN(kernel_boids) {
+  using namespace partix;
+  registry.kernels.add(
+      {.doc = {.name = "boids",
+               .summary = "Reynolds' boids: separation, alignment, cohesion, field of view, speed bounds, Vicsek noise",
+               .keys = {{"radius", "1", "length", "interaction radius of alignment and cohesion, > 0"},
+                        {"separation_radius", "min(0.3, radius)", "length", "separation acts within this, <= radius"},
+                        {"separation", "1.5", "length^2/time^2", "weight of separation (sum of -d/|d|^2), >= 0"},
+                        {"alignment", "1", "1/time", "weight of alignment (mean neighbour velocity - own), >= 0"},
+                        {"cohesion", "1", "1/time^2", "weight of cohesion (offset to the neighbours' centre), >= 0"},
+                        {"fov_angle", "180", "degrees", "half-angle of view, in [0, 180] (180: all around)"},
+                        {"max_force", "10", "length/time^2", "steering acceleration limit, > 0"},
+                        {"min_speed", "0.5", "length/time", "speeds are kept in [min_speed, max_speed]"},
+                        {"max_speed", "2", "length/time", "> 0 and >= min_speed"},
+                        {"topological", "0", "", "> 0: the k nearest (k-d tree) instead of the radius, <= 1000"},
+                        {"noise", "0", "", "Vicsek noise: heading turned by up to noise * pi each step, in [0, 1]"},
+                        {"dimensions", "3", "", "2: motion in the z = const plane"},
+                        {"boundary", "\"periodic\"", "", "\"periodic\", \"walls\" (soft) or \"open\""},
+                        {"box_min", "[0, 0, 0]", "length", "periodic box or walls: lower corner"},
+                        {"box_max", "[10, 10, 10]", "length", "upper corner; periodic: at least 2 radius per axis"},
+                        {"wall_margin", "1", "length", "soft walls push back within this distance, >= 0"},
+                        {"wall_strength", "20", "1/time^2", "push per unit depth, >= 0"}}},
+       .read = [](Keys& r, const SceneDesc&) -> ForceDesc {
+         BoidsDesc d;
+         d.radius = r.number("radius", d.radius, kPositive);
+         d.separation_radius =
+             r.number("separation_radius", std::min(d.separation_radius, d.radius), Range{0.0, d.radius, false, false});
+         d.separation = r.number("separation", d.separation, kNonNegative);
+         d.alignment = r.number("alignment", d.alignment, kNonNegative);
+         d.cohesion = r.number("cohesion", d.cohesion, kNonNegative);
+         const double fov = r.number("fov_angle", 180.0, Range{0.0, 180.0, true, false});
+         d.fov_cos = fov >= 180.0 ? -1.0 : std::cos(fov * std::numbers::pi / 180.0);
+         d.max_force = r.number("max_force", d.max_force, kPositive);
+         d.min_speed = r.number("min_speed", d.min_speed, kNonNegative);
+         d.max_speed = r.number("max_speed", d.max_speed, Range{d.min_speed, 1e308, false, false});
+         if (d.max_speed <= 0.0) r.fail("max_speed", "expected a number > 0");
+         d.topological = static_cast<int>(r.integer("topological", d.topological, 0, 1000));
+         d.noise = r.number("noise", d.noise, kUnit);
+         d.dimensions = static_cast<int>(r.integer("dimensions", d.dimensions, 2, 3));
+         const std::string b = r.choice("boundary", "periodic", {"periodic", "walls", "open"});
+         d.boundary = b == "periodic" ? FlockBoundary::Periodic
+                      : b == "walls"  ? FlockBoundary::Walls
+                                      : FlockBoundary::Open;
+         d.box_min = r.vec3("box_min", d.box_min);
+         d.box_max = r.vec3("box_max", d.box_max);
+         if (d.boundary != FlockBoundary::Open)
+           for (int c = 0; c < d.dimensions; ++c)
+             if (!(d.box_min[c] < d.box_max[c])) r.fail("box_max", "expected every component of box_min below box_max");
+         if (d.boundary == FlockBoundary::Periodic)
+           for (int c = 0; c < d.dimensions; ++c)
+             if (d.box_max[c] - d.box_min[c] < 2.0 * d.radius)
+               r.fail("box_max", "a periodic box must be at least twice the interaction radius along every axis");
+         d.wall_margin = r.number("wall_margin", d.wall_margin, kNonNegative);
+         d.wall_strength = r.number("wall_strength", d.wall_strength, kNonNegative);
+         return d;
+       }});
+}

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "partix/core/parallel.hpp"
+#include "partix/plugin/registry.hpp"
 
 namespace partix {
 
@@ -60,3 +61,25 @@ void CentralAttractor::jacobian_product(const ForceState& s, const double* ux, c
 }
 
 }  // namespace partix
+
+namespace partix {
+std::unique_ptr<ForceKernel> CentralAttractorDesc::build(BuildContext&) const {
+  return std::make_unique<CentralAttractor>(*this);
+}
+}  // namespace partix
+
+PARTIX_PLUGIN(kernel_central_attractor) {
+  using namespace partix;
+  registry.kernels.add({.doc = {.name = "central",
+                                .summary = "a fixed point mass: a = -GM r / (|r|^2 + eps^2)^(3/2)",
+                                .keys = {{"gm", "required", "length^3/time^2", "G M, > 0"},
+                                         {"center", "[0, 0, 0]", "length", "position of the point mass"},
+                                         {"softening", "0", "length", "Plummer softening (0: exact Kepler), >= 0"}}},
+                        .read = [](Keys& r, const SceneDesc&) -> ForceDesc {
+                          CentralAttractorDesc d;
+                          d.gm = r.require_number("gm", kPositive);
+                          d.center = r.vec3("center", d.center);
+                          d.softening = r.number("softening", d.softening, kNonNegative);
+                          return d;
+                        }});
+}

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "partix/core/parallel.hpp"
+#include "partix/plugin/registry.hpp"
 
 namespace partix {
 
@@ -41,3 +42,21 @@ void Drag::jacobian_product(const ForceState& s, const double*, const double* uv
 }
 
 }  // namespace partix
+
+namespace partix {
+std::unique_ptr<ForceKernel> DragDesc::build(BuildContext&) const { return std::make_unique<Drag>(*this); }
+}  // namespace partix
+
+PARTIX_PLUGIN(kernel_drag) {
+  using namespace partix;
+  registry.kernels.add(
+      {.doc = {.name = "drag",
+               .summary = "linear and quadratic drag against a fluid at rest: F = -(k1 + k2 |v|) v",
+               .keys = {{"linear", "0", "mass/time", "k1, >= 0"}, {"quadratic", "0", "mass/length", "k2, >= 0"}}},
+       .read = [](Keys& r, const SceneDesc&) -> ForceDesc {
+         DragDesc d;
+         d.linear = r.number("linear", d.linear, kNonNegative);
+         d.quadratic = r.number("quadratic", d.quadratic, kNonNegative);
+         return d;
+       }});
+}

@@ -73,9 +73,4 @@ std::string DirectGravity::describe() const {
          ", eps = " + gravity_number(d_.softening) + ", " + gravity_precision();
 }
 
-std::unique_ptr<ForceKernel> make_gravity(const GravityDesc& d) {
-  if (d.solver == GravitySolver::Direct) return std::make_unique<DirectGravity>(d);
-  return std::make_unique<BarnesHutGravity>(d);
-}
-
 }  // namespace partix

@@ -7,6 +7,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 #include "gravity_sums.hpp"
 #include "partix/core/parallel.hpp"
@@ -169,18 +170,11 @@ void walk_groups(const Octree& t, const std::vector<std::uint32_t>& groups, cons
 
 }  // namespace
 
-BarnesHutGravity::BarnesHutGravity(const GravityDesc& d) : d_(d), tree_(std::make_unique<Octree>()) {}
-BarnesHutGravity::~BarnesHutGravity() = default;
-
 void BarnesHutGravity::evaluate(const ForceState& s, double* a, double* phi) const {
   using clock = std::chrono::steady_clock;
-  const std::size_t n = s.n(), stride = s.stride();
-  const auto t0 = clock::now();
-  const double* m = s.store.has(Attr::Mass) ? s.store.scalar(Attr::Mass) : nullptr;
-  tree_->build(s.x, s.x + stride, s.x + 2 * stride, m, s.store.uniform_mass(), n,
-               {.leaf_size = d_.leaf_size, .theta = d_.theta});
+  if (!s.octree) throw std::logic_error("gravity_barnes_hut: evaluated without the system's octree");
   const auto t1 = clock::now();
-  const Octree& t = *tree_;
+  const Octree& t = *s.octree;
   const std::vector<std::uint32_t> leaves = find_groups(t, static_cast<std::uint32_t>(d_.group_size));
   std::vector<double> work(leaves.size());
   if (d_.precision == GravityPrecision::Mixed)
@@ -191,35 +185,28 @@ void BarnesHutGravity::evaluate(const ForceState& s, double* a, double* phi) con
   stats_.interactions = 0.0;
   for (double w : work) stats_.interactions += w;
   stats_.nodes = t.nodes().size();
-  stats_.build_s = std::chrono::duration<double>(t1 - t0).count();
   stats_.walk_s = std::chrono::duration<double>(t2 - t1).count();
 }
 
-// The potential comes almost free with the forces (the sums share every
-// term), so each evaluation keeps it: diagnostics at the state of the last
-// force evaluation (every leapfrog step) then cost no second walk.
-void BarnesHutGravity::accumulate(const ForceState& s, double* a) const {
-  phi_.resize(s.n());
-  evaluate(s, a, phi_.data());
-}
-
-// phi_ always belongs to the tree's current state: every evaluation, with
-// or without forces, rebuilds the tree and refills it.
-void BarnesHutGravity::ensure_potential(const ForceState& s) const {
-  const std::size_t st = s.stride();
-  if (phi_.size() == s.n() && tree_->built_from(s.x, s.x + st, s.x + 2 * st, s.n())) return;
-  phi_.resize(s.n());
-  evaluate(s, nullptr, phi_.data());
-}
+void BarnesHutGravity::accumulate(const ForceState& s, double* a) const { evaluate(s, a, s.potential); }
 
 void BarnesHutGravity::potentials(const ForceState& s, double* phi) const {
-  ensure_potential(s);
-  std::copy(phi_.begin(), phi_.end(), phi);
+  if (s.potential && s.potential_current) {
+    std::copy(s.potential, s.potential + s.n(), phi);
+    return;
+  }
+  evaluate(s, nullptr, phi);
 }
 
 double BarnesHutGravity::potential(const ForceState& s) const {
-  ensure_potential(s);
-  return 0.5 * deterministic_sum(s.n(), [&](std::size_t i) { return s.mass(i) * phi_[i]; });
+  std::vector<double> own;
+  const double* phi = s.potential;
+  if (!(phi && s.potential_current)) {
+    own.resize(s.n());
+    evaluate(s, nullptr, own.data());
+    phi = own.data();
+  }
+  return 0.5 * deterministic_sum(s.n(), [&](std::size_t i) { return s.mass(i) * phi[i]; });
 }
 
 std::string gravity_precision();
@@ -233,10 +220,7 @@ std::string BarnesHutGravity::describe() const {
               ? std::string(
                     "mixed precision (single-precision interactions on offsets from each group's centre, double sums)")
               : gravity_precision()) +
-         "; tree and sorted copies ~" + std::to_string(16 + 32 + 8 + 20) +
-         " B/particle, rebuilt every force evaluation";
+         "; walks the system's octree";
 }
-
-std::size_t BarnesHutGravity::bytes() const { return tree_->bytes() + phi_.capacity() * sizeof(double); }
 
 }  // namespace partix

@@ -4,7 +4,11 @@
 #include <cmath>
 #include <limits>
 
+#include "partix/core/error.hpp"
 #include "partix/core/parallel.hpp"
+#include "partix/plugin/registry.hpp"
+#include "partix/scene/scene_desc.hpp"
+#include "partix/system.hpp"
 
 namespace partix {
 namespace {
@@ -153,3 +157,59 @@ void Springs::jacobian_product(const ForceState& s, const double* ux, const doub
 }
 
 }  // namespace partix
+
+namespace partix {
+namespace {
+
+std::string bad_pair(const std::array<std::uint32_t, 2>& p) {
+  return "pair [" + std::to_string(p[0]) + ", " + std::to_string(p[1]) + "]";
+}
+
+}  // namespace
+
+void SpringsDesc::check(const SceneDesc& s, Keys& k) const {
+  const std::size_t n = placed_particles(s);
+  for (const auto& p : pairs)
+    if (p[0] >= n || p[1] >= n || p[0] == p[1])
+      k.fail("pairs", bad_pair(p) + " must name two different particles of the " + std::to_string(n) +
+                          " the scene places (indices 0.." + std::to_string(n ? n - 1 : 0) + ")");
+}
+
+std::unique_ptr<ForceKernel> SpringsDesc::build(BuildContext& c) const {
+  const ParticleStore& st = c.system.store();
+  std::vector<Spring> springs;
+  for (const auto& p : pairs) {
+    if (p[0] >= st.size() || p[1] >= st.size() || p[0] == p[1])
+      throw SceneError("springs: " + bad_pair(p) + " does not name two particles of the scene");
+    double len = 0.0;
+    for (int d = 0; d < 3; ++d) {
+      const double dx = st.component(Attr::Position, d)[p[0]] - st.component(Attr::Position, d)[p[1]];
+      len += dx * dx;
+    }
+    springs.push_back({p[0], p[1], rest_length.value_or(std::sqrt(len)), stiffness, damping});
+  }
+  return std::make_unique<Springs>(std::move(springs));
+}
+
+}  // namespace partix
+
+PARTIX_PLUGIN(kernel_springs) {
+  using namespace partix;
+  registry.kernels.add(
+      {.doc = {.name = "springs",
+               .summary = "damped Hooke springs between listed particle pairs",
+               .keys = {{"stiffness", "required", "force/length", "ks, > 0"},
+                        {"damping", "0", "force*time/length", "kd along the spring, >= 0"},
+                        {"rest_length", "each spring's initial length", "length", ">= 0"},
+                        {"pairs", "required", "", "[[i, j], ...] particle indices (bodies first, then generators)"}}},
+       .read = [](Keys& r, const SceneDesc&) -> ForceDesc {
+         SpringsDesc d;
+         d.stiffness = r.require_number("stiffness", kPositive);
+         d.damping = r.number("damping", d.damping, kNonNegative);
+         d.rest_length = r.maybe_number("rest_length", kNonNegative);
+         d.pairs = r.index_pairs("pairs");
+         if (d.pairs.empty())
+           r.fail("pairs", "missing required key (expected a non-empty array of [i, j] index pairs)");
+         return d;
+       }});
+}

@@ -1,6 +1,7 @@
 #include "partix/forces/uniform_field.hpp"
 
 #include "partix/core/parallel.hpp"
+#include "partix/plugin/registry.hpp"
 
 namespace partix {
 
@@ -31,3 +32,19 @@ namespace partix {
 void UniformField::jacobian_product(const ForceState&, const double*, const double*, double*) const {}
 
 }  // namespace partix
+
+namespace partix {
+std::unique_ptr<ForceKernel> UniformFieldDesc::build(BuildContext&) const {
+  return std::make_unique<UniformField>(*this);
+}
+}  // namespace partix
+
+PARTIX_PLUGIN(kernel_uniform_field) {
+  using namespace partix;
+  registry.kernels.add({.doc = {.name = "uniform",
+                                .summary = "a uniform acceleration field g (gravity near a surface)",
+                                .keys = {{"g", "[0, 0, -9.81]", "length/time^2", "the acceleration"}}},
+                        .read = [](Keys& r, const SceneDesc&) -> ForceDesc {
+                          return UniformFieldDesc{.g = r.vec3("g", UniformFieldDesc{}.g)};
+                        }});
+}

@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "plugin.hpp"
 #include "step_control.hpp"
 #include "vector_ops.hpp"
 
@@ -93,7 +94,7 @@ double EmbeddedRk::attempt(const PhaseSpace& s, Derivatives& d, double t, double
   const int nbuf = 2 * (S - 1) + 3;
   const double* V[7];
   const double* A[7];
-  V[0] = s.v;
+  V[0] = s.v0;
   A[0] = s.a;
   double* X = ws_.get(0, s.len, nbuf);
   double* ex = ws_.get(1, s.len, nbuf);
@@ -103,8 +104,8 @@ double EmbeddedRk::attempt(const PhaseSpace& s, Derivatives& d, double t, double
     double* ak = ws_.get(2 + 2 * k, s.len, nbuf);
     const double* row = tab_.a[k];
     for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
-      seg(X, b, m) = seg(s.x, b, m);
-      seg(vk, b, m) = seg(s.v, b, m);
+      seg(X, b, m) = seg(s.x0, b, m);
+      seg(vk, b, m) = seg(s.v0, b, m);
       for (int j = 0; j < k; ++j) {
         if (row[j] == 0.0) continue;
         seg(X, b, m) += (h * row[j]) * seg(V[j], b, m);
@@ -124,12 +125,12 @@ double EmbeddedRk::attempt(const PhaseSpace& s, Derivatives& d, double t, double
       seg(ev, b, m) += (h * tab_.e[j]) * seg(A[j], b, m);
     }
   });
-  return std::max(detail::scaled_error(ex, s.x, X, s.len, desc_),
-                  detail::scaled_error(ev, s.v, V[S - 1], s.len, desc_));
+  return std::max(detail::scaled_error(ex, s.x0, X, s.len, desc_),
+                  detail::scaled_error(ev, s.v0, V[S - 1], s.len, desc_));
 }
 
 StepResult EmbeddedRk::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) {
-  if (!a_valid) d.accelerations(s.x, s.v, t, s.a);
+  if (!a_valid) d.accelerations(s.x0, s.v0, t, s.a);
   const int S = tab_.stages;
   const int nbuf = 2 * (S - 1) + 3;
   double h = ctl_->limit(dt);
@@ -178,10 +179,11 @@ StepResult StepDoubling::step(PhaseSpace& s, bool a_valid, Derivatives& d, doubl
   for (int k = 0; k < 8; ++k) buf[k] = ws_.get(k, s.len, 8);
   double *x0 = buf[0], *v0 = buf[1], *a0 = buf[2], *xb = buf[3], *vb = buf[4], *ab = buf[5];
   double *ex = buf[6], *ev = buf[7];
-  if (!a_valid) d.accelerations(s.x, s.v, t, s.a);
+  if (!a_valid) d.accelerations(s.x0, s.v0, t, s.a);
+  // Copies of the start: s.x may alias s.x0, and every attempt starts here.
   for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
-    seg(x0, b, m) = seg(s.x, b, m);
-    seg(v0, b, m) = seg(s.v, b, m);
+    seg(x0, b, m) = seg(s.x0, b, m);
+    seg(v0, b, m) = seg(s.v0, b, m);
     seg(a0, b, m) = seg(s.a, b, m);
   });
   // y2 - y1 = (2^p - 1) C h^(p+1) + ...: the estimate of the error left in
@@ -194,10 +196,12 @@ StepResult StepDoubling::step(PhaseSpace& s, bool a_valid, Derivatives& d, doubl
       seg(vb, b, m) = seg(v0, b, m);
       seg(ab, b, m) = seg(a0, b, m);
     });
-    PhaseSpace big{xb, vb, ab, s.len};
+    PhaseSpace big{xb, vb, xb, vb, ab, s.len};
     base_->step(big, true, d, t, h);
-    const StepResult r1 = base_->step(s, true, d, t, 0.5 * h);
-    const StepResult r2 = base_->step(s, r1.a_valid, d, t + 0.5 * h, 0.5 * h);
+    PhaseSpace first{x0, v0, s.x, s.v, s.a, s.len};
+    const StepResult r1 = base_->step(first, true, d, t, 0.5 * h);
+    PhaseSpace second = s.in_place();
+    const StepResult r2 = base_->step(second, r1.a_valid, d, t + 0.5 * h, 0.5 * h);
     for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
       seg(ex, b, m) = scale * (seg(s.x, b, m) - seg(xb, b, m));
       seg(ev, b, m) = scale * (seg(s.v, b, m) - seg(vb, b, m));
@@ -217,11 +221,7 @@ StepResult StepDoubling::step(PhaseSpace& s, bool a_valid, Derivatives& d, doubl
       return {valid, h, ctl_->limit(h * ctl_->accepted(err))};
     }
     ++counters_.rejected;
-    for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
-      seg(s.x, b, m) = seg(x0, b, m);
-      seg(s.v, b, m) = seg(v0, b, m);
-      seg(s.a, b, m) = seg(a0, b, m);
-    });
+    for_segments(s.len, [&](std::size_t b, Eigen::Index m) { seg(s.a, b, m) = seg(a0, b, m); });
     if (rejections + 1 >= desc_.max_rejections) step_underflow("doubling", t, h, rejections + 1);
     h *= ctl_->rejected(err);
     if (!(h > 0.0) || t + h == t) step_underflow("doubling", t, h, rejections + 1);
@@ -229,3 +229,22 @@ StepResult StepDoubling::step(PhaseSpace& s, bool a_valid, Derivatives& d, doubl
 }
 
 }  // namespace partix
+
+PARTIX_PLUGIN(integrators_adaptive) {
+  using namespace partix;
+  using detail::integrator_plugin;
+  registry.integrators.add(integrator_plugin(
+      IntegratorFamily::Adaptive, [](const IntegratorOptions& o) { return EmbeddedRk::dormand_prince(o.adaptive); }));
+  registry.integrators.add(integrator_plugin(
+      IntegratorFamily::Adaptive, [](const IntegratorOptions& o) { return EmbeddedRk::bogacki_shampine(o.adaptive); }));
+  // Not sampled: its default base is itself looked up in the registry.
+  registry.integrators.add(
+      {.doc = {.name = "doubling",
+               .summary = "step doubling: one step of h against two of h/2 of the base method (adaptive.base), "
+                          "error (y2 - y1)/(2^p - 1)"},
+       .family = IntegratorFamily::Adaptive,
+       .order = 0,  // the base's (+1 with Richardson)
+       .make = [](const IntegratorOptions& o) -> std::unique_ptr<Integrator> {
+         return std::make_unique<StepDoubling>(o);
+       }});
+}

@@ -1,5 +1,6 @@
 #include "partix/integrate/explicit.hpp"
 
+#include "plugin.hpp"
 #include "vector_ops.hpp"
 
 namespace partix {
@@ -7,10 +8,10 @@ using detail::for_segments;
 using detail::seg;
 
 StepResult ForwardEuler::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) {
-  if (!a_valid) d.accelerations(s.x, s.v, t, s.a);
+  if (!a_valid) d.accelerations(s.x0, s.v0, t, s.a);
   for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
-    seg(s.x, b, m) += dt * seg(s.v, b, m);
-    seg(s.v, b, m) += dt * seg(s.a, b, m);
+    seg(s.x, b, m) = seg(s.x0, b, m) + dt * seg(s.v0, b, m);
+    seg(s.v, b, m) = seg(s.v0, b, m) + dt * seg(s.a, b, m);
   });
   return {false, dt, dt};
 }
@@ -19,16 +20,16 @@ StepResult Midpoint::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t,
   double* xm = ws_.get(0, s.len, 3);
   double* vm = ws_.get(1, s.len, 3);
   double* am = ws_.get(2, s.len, 3);
-  if (!a_valid) d.accelerations(s.x, s.v, t, s.a);
+  if (!a_valid) d.accelerations(s.x0, s.v0, t, s.a);
   const double h2 = 0.5 * dt;
   for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
-    seg(xm, b, m) = seg(s.x, b, m) + h2 * seg(s.v, b, m);
-    seg(vm, b, m) = seg(s.v, b, m) + h2 * seg(s.a, b, m);
+    seg(xm, b, m) = seg(s.x0, b, m) + h2 * seg(s.v0, b, m);
+    seg(vm, b, m) = seg(s.v0, b, m) + h2 * seg(s.a, b, m);
   });
   d.accelerations(xm, vm, t + h2, am);
   for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
-    seg(s.x, b, m) += dt * seg(vm, b, m);
-    seg(s.v, b, m) += dt * seg(am, b, m);
+    seg(s.x, b, m) = seg(s.x0, b, m) + dt * seg(vm, b, m);
+    seg(s.v, b, m) = seg(s.v0, b, m) + dt * seg(am, b, m);
   });
   return {false, dt, dt};
 }
@@ -42,13 +43,13 @@ StepResult Rk4::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, doub
   double* xk = ws_.get(2, s.len, 5);
   double* vk = ws_.get(3, s.len, 5);
   double* ak = ws_.get(4, s.len, 5);
-  if (!a_valid) d.accelerations(s.x, s.v, t, s.a);
+  if (!a_valid) d.accelerations(s.x0, s.v0, t, s.a);
   const double h2 = 0.5 * dt;
   for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
-    seg(sx, b, m) = seg(s.v, b, m);
+    seg(sx, b, m) = seg(s.v0, b, m);
     seg(sv, b, m) = seg(s.a, b, m);
-    seg(xk, b, m) = seg(s.x, b, m) + h2 * seg(s.v, b, m);
-    seg(vk, b, m) = seg(s.v, b, m) + h2 * seg(s.a, b, m);
+    seg(xk, b, m) = seg(s.x0, b, m) + h2 * seg(s.v0, b, m);
+    seg(vk, b, m) = seg(s.v0, b, m) + h2 * seg(s.a, b, m);
   });
   // Stages 2 and 3: derivative at the half step, then the next half-step
   // state from it. Stage 4 is a full step from stage 3.
@@ -59,17 +60,28 @@ StepResult Rk4::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, doub
     for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
       seg(sx, b, m) += 2.0 * seg(vk, b, m);
       seg(sv, b, m) += 2.0 * seg(ak, b, m);
-      seg(xk, b, m) = seg(s.x, b, m) + h * seg(vk, b, m);
-      seg(vk, b, m) = seg(s.v, b, m) + h * seg(ak, b, m);
+      seg(xk, b, m) = seg(s.x0, b, m) + h * seg(vk, b, m);
+      seg(vk, b, m) = seg(s.v0, b, m) + h * seg(ak, b, m);
     });
   }
   d.accelerations(xk, vk, t + dt, ak);
   const double h6 = dt / 6.0;
   for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
-    seg(s.x, b, m) += h6 * (seg(sx, b, m) + seg(vk, b, m));
-    seg(s.v, b, m) += h6 * (seg(sv, b, m) + seg(ak, b, m));
+    seg(s.x, b, m) = seg(s.x0, b, m) + h6 * (seg(sx, b, m) + seg(vk, b, m));
+    seg(s.v, b, m) = seg(s.v0, b, m) + h6 * (seg(sv, b, m) + seg(ak, b, m));
   });
   return {false, dt, dt};
 }
 
 }  // namespace partix
+
+PARTIX_PLUGIN(integrators_explicit) {
+  using namespace partix;
+  using detail::integrator_plugin;
+  registry.integrators.add(integrator_plugin(
+      IntegratorFamily::Fixed, [](const IntegratorOptions&) { return std::make_unique<ForwardEuler>(); }));
+  registry.integrators.add(integrator_plugin(IntegratorFamily::Fixed,
+                                             [](const IntegratorOptions&) { return std::make_unique<Midpoint>(); }));
+  registry.integrators.add(
+      integrator_plugin(IntegratorFamily::Fixed, [](const IntegratorOptions&) { return std::make_unique<Rk4>(); }));
+}

@@ -5,6 +5,7 @@
 
 #include "partix/core/error.hpp"
 #include "partix/core/parallel.hpp"
+#include "plugin.hpp"
 #include "vector_ops.hpp"
 
 namespace partix {
@@ -95,23 +96,23 @@ StepResult BackwardEuler::step(PhaseSpace& s, bool a_valid, Derivatives& d, doub
   double* zero = ws_.get(kUv, len, kCount);
   double* hv = ws_.get(kUx, len, kCount);
   double* jv = ws_.get(kQ, len, kCount);
-  if (!a_valid) d.accelerations(s.x, s.v, t, s.a);
+  if (!a_valid) d.accelerations(s.x0, s.v0, t, s.a);
   d.masses(m);
   // Baraff & Witkin's right-hand side h (a0 + h J_x v0), linearised about
   // the current state.
   for_segments(len, [&](std::size_t b, Eigen::Index n) {
     seg(zero, b, n) = 0.0;
-    seg(hv, b, n) = h * seg(s.v, b, n);
+    seg(hv, b, n) = h * seg(s.v0, b, n);
     seg(dv, b, n) = 0.0;
   });
-  d.jacobian_product(s.x, s.v, t, hv, zero, jv);
+  d.jacobian_product(s.x0, s.v0, t, hv, zero, jv);
   for_segments(len, [&](std::size_t b, Eigen::Index n) { seg(rhs, b, n) = h * (seg(s.a, b, n) + seg(jv, b, n)); });
-  solve(d, s.x, s.v, t, h, rhs, dv, len);
+  solve(d, s.x0, s.v0, t, h, rhs, dv, len);
   ++counters_.newton_iterations;
   if (desc_.newton == NewtonMode::Full) newton(d, s, t, h);
   for_segments(len, [&](std::size_t b, Eigen::Index n) {
-    seg(s.v, b, n) += seg(dv, b, n);
-    seg(s.x, b, n) += h * seg(s.v, b, n);
+    seg(s.v, b, n) = seg(s.v0, b, n) + seg(dv, b, n);
+    seg(s.x, b, n) = seg(s.x0, b, n) + h * seg(s.v, b, n);
   });
   return {false, h, h};
 }
@@ -129,8 +130,8 @@ void BackwardEuler::newton(Derivatives& d, const PhaseSpace& s, double t, double
   double* delta = ws_.get(kDelta, len, kCount);
   for (int it = 1; it < desc_.newton_max_iterations; ++it) {
     for_segments(len, [&](std::size_t b, Eigen::Index n) {
-      seg(vk, b, n) = seg(s.v, b, n) + seg(dv, b, n);
-      seg(xk, b, n) = seg(s.x, b, n) + h * seg(vk, b, n);
+      seg(vk, b, n) = seg(s.v0, b, n) + seg(dv, b, n);
+      seg(xk, b, n) = seg(s.x0, b, n) + h * seg(vk, b, n);
     });
     d.accelerations(xk, vk, t + h, ak);
     for_segments(len, [&](std::size_t b, Eigen::Index n) {
@@ -151,3 +152,10 @@ void BackwardEuler::newton(Derivatives& d, const PhaseSpace& s, double t, double
 }
 
 }  // namespace partix
+
+PARTIX_PLUGIN(integrators_implicit) {
+  using namespace partix;
+  registry.integrators.add(detail::integrator_plugin(IntegratorFamily::Implicit, [](const IntegratorOptions& o) {
+    return std::make_unique<BackwardEuler>(o.implicit);
+  }));
+}

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "plugin.hpp"
 #include "vector_ops.hpp"
 
 namespace partix {
@@ -9,10 +10,10 @@ using detail::for_segments;
 using detail::seg;
 
 StepResult SemiImplicitEuler::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) {
-  if (!a_valid) d.accelerations(s.x, s.v, t, s.a);
+  if (!a_valid) d.accelerations(s.x0, s.v0, t, s.a);
   for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
-    seg(s.v, b, m) += dt * seg(s.a, b, m);
-    seg(s.x, b, m) += dt * seg(s.v, b, m);
+    seg(s.v, b, m) = seg(s.v0, b, m) + dt * seg(s.a, b, m);
+    seg(s.x, b, m) = seg(s.x0, b, m) + dt * seg(s.v, b, m);
   });
   return {false, dt, dt};
 }
@@ -23,31 +24,40 @@ StepResult Leapfrog::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t,
   // damping) they were taken at the half-step velocity: that is the usual
   // velocity-Verlet approximation, and why leapfrog is exactly symplectic
   // only for forces of position alone.
-  if (!a_valid) d.accelerations(s.x, s.v, t, s.a);
+  if (!a_valid) d.accelerations(s.x0, s.v0, t, s.a);
   const double h2 = 0.5 * dt;
   for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
-    seg(s.v, b, m) += h2 * seg(s.a, b, m);
-    seg(s.x, b, m) += dt * seg(s.v, b, m);
+    seg(s.v, b, m) = seg(s.v0, b, m) + h2 * seg(s.a, b, m);
+    seg(s.x, b, m) = seg(s.x0, b, m) + dt * seg(s.v, b, m);
   });
   d.accelerations(s.x, s.v, t + dt, s.a);
   for_segments(s.len, [&](std::size_t b, Eigen::Index m) { seg(s.v, b, m) += h2 * seg(s.a, b, m); });
   return {true, dt, dt};
 }
 
-}  // namespace partix
-
-namespace partix {
-
 StepResult Yoshida4::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) {
   const double w1 = 1.0 / (2.0 - std::cbrt(2.0));
   const double w0 = 1.0 - 2.0 * w1;
   const double w[3] = {w1, w0, w1};
   bool valid = a_valid;
+  PhaseSpace sub = s;  // the first sub-step from the step's start, the others in place
   for (double wk : w) {
-    valid = leapfrog_.step(s, valid, d, t, wk * dt).a_valid;
+    valid = leapfrog_.step(sub, valid, d, t, wk * dt).a_valid;
+    sub = s.in_place();
     t += wk * dt;
   }
   return {valid, dt, dt};
 }
 
 }  // namespace partix
+
+PARTIX_PLUGIN(integrators_symplectic) {
+  using namespace partix;
+  using detail::integrator_plugin;
+  registry.integrators.add(integrator_plugin(
+      IntegratorFamily::Fixed, [](const IntegratorOptions&) { return std::make_unique<SemiImplicitEuler>(); }));
+  registry.integrators.add(integrator_plugin(IntegratorFamily::Fixed,
+                                             [](const IntegratorOptions&) { return std::make_unique<Leapfrog>(); }));
+  registry.integrators.add(integrator_plugin(IntegratorFamily::Fixed,
+                                             [](const IntegratorOptions&) { return std::make_unique<Yoshida4>(); }));
+}

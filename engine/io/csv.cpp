@@ -3,6 +3,9 @@
 #include <charconv>
 #include <filesystem>
 #include <stdexcept>
+#include <vector>
+
+#include "partix/core/error.hpp"
 
 namespace partix {
 
@@ -14,7 +17,7 @@ void append_number(std::string& out, double v) {
 
 DiagnosticsWriter::DiagnosticsWriter(const std::string& path) : path_(path) {
   f_ = std::fopen(path.c_str(), "w");
-  if (!f_) throw std::runtime_error(path + ": cannot open for writing");
+  if (!f_) throw OutputError(path + ": cannot open for writing");
 }
 
 DiagnosticsWriter::~DiagnosticsWriter() {
@@ -50,7 +53,7 @@ void DiagnosticsWriter::write(const Diagnostics& d) {
     append_number(line, v);
   }
   line += '\n';
-  if (std::fputs(line.c_str(), f_) < 0) throw std::runtime_error(path_ + ": write failed");
+  if (std::fputs(line.c_str(), f_) < 0) throw OutputError(path_ + ": write failed");
   // Flushed per row: a run stopped by a non-finite state keeps every row
   // up to the last good step.
   std::fflush(f_);
@@ -58,33 +61,53 @@ void DiagnosticsWriter::write(const Diagnostics& d) {
 
 void write_snapshot_csv(const System& sys, const std::string& path) {
   const ParticleStore& s = sys.store();
-  const bool mass = s.has(Attr::Mass), radius = s.has(Attr::Radius);
   const std::size_t st = s.stride();
+  // Every allocated attribute, in id order, under its registered column
+  // names; the id first.
+  std::vector<Attr> attrs;
+  for (Attr a : s.attributes())
+    if (a != Attr::Id) attrs.push_back(a);
   const std::string tmp = path + ".tmp";
   std::FILE* f = std::fopen(tmp.c_str(), "w");
-  if (!f) throw std::runtime_error(tmp + ": cannot open for writing");
-  std::string buf = "id,x,y,z,vx,vy,vz,ax,ay,az";
-  if (mass) buf += ",mass";
-  if (radius) buf += ",radius";
+  if (!f) throw OutputError(tmp + ": cannot open for writing");
+  std::string buf = "id";
+  for (Attr a : attrs) {
+    const AttrInfo& info = attr_info(a);
+    for (int c = 0; c < info.components; ++c) buf += "," + std::string(info.columns[static_cast<std::size_t>(c)]);
+  }
   buf += '\n';
-  const Attr vecs[3] = {Attr::Position, Attr::Velocity, Attr::Acceleration};
+  bool ok = true;
   for (std::size_t i = 0; i < s.size(); ++i) {
     buf += std::to_string(s.ids()[i]);
-    for (Attr a : vecs)
-      for (int c = 0; c < 3; ++c) {
+    for (Attr a : attrs) {
+      const AttrInfo& info = attr_info(a);
+      for (int c = 0; c < info.components; ++c) {
         buf += ',';
-        append_number(buf, s.vec(a)[c * st + i]);
+        const std::size_t k = static_cast<std::size_t>(c) * st + i;
+        switch (info.type) {
+          case AttrType::F64:
+            append_number(buf, s.scalar(a)[k]);
+            break;
+          case AttrType::U64:
+            buf += std::to_string(reinterpret_cast<const std::uint64_t*>(s.scalar(a))[k]);
+            break;
+          case AttrType::U8:
+            buf += std::to_string(static_cast<unsigned>(s.flags(a)[k]));
+            break;
+        }
       }
-    if (mass) buf += ',', append_number(buf, s.scalar(Attr::Mass)[i]);
-    if (radius) buf += ',', append_number(buf, s.scalar(Attr::Radius)[i]);
+    }
     buf += '\n';
     if (buf.size() > (1u << 20)) {
-      std::fwrite(buf.data(), 1, buf.size(), f);
+      ok = ok && std::fwrite(buf.data(), 1, buf.size(), f) == buf.size();
       buf.clear();
     }
   }
-  const bool ok = std::fwrite(buf.data(), 1, buf.size(), f) == buf.size();
-  if (std::fclose(f) != 0 || !ok) throw std::runtime_error(tmp + ": write failed");
+  ok = ok && std::fwrite(buf.data(), 1, buf.size(), f) == buf.size();
+  if (std::fclose(f) != 0 || !ok) {
+    std::remove(tmp.c_str());
+    throw OutputError(tmp + ": write failed");
+  }
   std::filesystem::rename(tmp, path);
 }
 

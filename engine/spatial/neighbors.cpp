@@ -83,7 +83,10 @@ void Neighbors::build(const PointsView& p) {
 }
 
 bool Neighbors::update(const PointsView& p, bool force) {
-  const bool moved_store = p.x != built_.x || p.stride != built_.stride || p.n != built_.n;
+  // Index-based structures survive the store swapping its position buffer
+  // (each step commits into a fresh one); a resize or reorder needs a build
+  // (reorders and removals force one).
+  const bool moved_store = p.stride != built_.stride || p.n != built_.n;
   if (!force && !moved_store && builds_ > 0 && !stale(p)) return false;
   build(p);
   return true;

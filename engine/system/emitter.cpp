@@ -12,41 +12,10 @@ namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
-// Orthonormal basis (u, w) perpendicular to the unit vector n.
-void basis(const Vec3& n, Vec3& u, Vec3& w) {
-  const Vec3 helper = std::abs(n.x) < 0.9 ? Vec3{1.0, 0.0, 0.0} : Vec3{0.0, 1.0, 0.0};
-  const Vec3 c = cross(n, helper);
-  u = c * (1.0 / norm(c));
-  w = cross(n, u);
-}
-
-Vec3 sample_position(const EmitterDesc& d, const Vec3& axis, CounterRng& rng) {
-  switch (d.shape) {
-    case EmitShape::Point:
-      return d.center;
-    case EmitShape::Box:
-      return {rng.uniform(d.box_min.x, d.box_max.x), rng.uniform(d.box_min.y, d.box_max.y),
-              rng.uniform(d.box_min.z, d.box_max.z)};
-    case EmitShape::Sphere: {
-      // Uniform in the ball: direction uniform on the sphere, r ~ u^(1/3).
-      const double cz = rng.uniform(-1.0, 1.0), phi = kTwoPi * rng.uniform();
-      const double s = std::sqrt(1.0 - cz * cz), r = d.radius * std::cbrt(rng.uniform());
-      return d.center + Vec3{s * std::cos(phi), s * std::sin(phi), cz} * r;
-    }
-    case EmitShape::Disk: {
-      Vec3 u, w;
-      basis(axis, u, w);
-      const double r = d.radius * std::sqrt(rng.uniform()), phi = kTwoPi * rng.uniform();
-      return d.center + u * (r * std::cos(phi)) + w * (r * std::sin(phi));
-    }
-  }
-  return d.center;
-}
-
-Vec3 sample_velocity(const EmitterDesc& d, const Vec3& axis, CounterRng& rng) {
+Vec3 sample_velocity(const EmitterDesc& d, const Vec3& axis, Rng& rng) {
   // Uniform over the spherical cap of half-angle cone_angle around axis.
   Vec3 u, w;
-  basis(axis, u, w);
+  perpendicular_basis(axis, u, w);
   const double cos_max = std::cos(d.cone_angle * std::numbers::pi / 180.0);
   const double ct = 1.0 - rng.uniform() * (1.0 - cos_max);
   const double st = std::sqrt(std::max(0.0, 1.0 - ct * ct)), phi = kTwoPi * rng.uniform();
@@ -75,8 +44,8 @@ std::size_t Emitter::emit(ParticleStore& store, double t, double dt) {
   parallel_for(count, kElementGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t k = b; k < e; ++k) {
       const std::size_t i = first + k;
-      CounterRng rng(seed_, stream_, ids[i]);
-      const Vec3 p = sample_position(d_, axis, rng);
+      Rng rng(seed_, stream_, ids[i]);
+      const Vec3 p = d_.shape.sample(rng, axis);
       const Vec3 u = sample_velocity(d_, axis, rng);
       for (int c = 0; c < 3; ++c) {
         x[c * st + i] = p[c];

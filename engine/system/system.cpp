@@ -1,12 +1,14 @@
 #include "partix/system.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
 #include "partix/core/error.hpp"
 #include "partix/core/parallel.hpp"
 #include "partix/spatial/neighbors.hpp"
+#include "partix/spatial/octree.hpp"
 
 namespace partix {
 
@@ -26,8 +28,11 @@ void System::add_kernel(std::unique_ptr<ForceKernel> k) {
                      desc_.integrator + "' needs; choose an explicit, symplectic or adaptive integrator");
   store_.allocate(k->needs().attributes);
   kernels_.push_back(std::move(k));
+  potential_cache_.emplace_back();
+  potential_epoch_.push_back(0);
   a_valid_ = false;
   neighbors_planned_ = false;
+  octree_planned_ = false;
 }
 
 void System::add_emitter(const EmitterDesc& e) {
@@ -37,20 +42,59 @@ void System::add_emitter(const EmitterDesc& e) {
 }
 
 template <class F>
-void System::in_arena(F&& f) {
+void System::in_arena(F&& f) const {
   if (oneapi::tbb::task_arena* arena = host_arena_ ? host_arena_ : own_arena_.get())
     arena->execute(f);
   else
     f();
 }
 
+// What a failed step restores besides positions and velocities (which the
+// integrator never overwrote: it wrote the spare blocks).
+struct System::SavePoint {
+  std::size_t size;
+  std::uint64_t next_id;
+  double dt;
+  std::vector<double> carries;
+};
+
+System::SavePoint System::save_point() const {
+  SavePoint p{store_.size(), store_.next_id(), desc_.dt, {}};
+  for (const Emitter& e : emitters_) p.carries.push_back(e.carry());
+  return p;
+}
+
+void System::roll_back(const SavePoint& p) {
+  a_valid_ = false;
+  desc_.dt = p.dt;
+  for (std::size_t k = 0; k < emitters_.size(); ++k) emitters_[k].set_carry(p.carries[k]);
+  if (store_.next_id() == p.next_id) return;
+  // Particles emitted in the failed step go again (ids are never reused).
+  const std::size_t n = store_.size();
+  std::vector<std::uint8_t> keep(n);
+  const std::uint64_t* ids = store_.ids();
+  for (std::size_t i = 0; i < n; ++i) keep[i] = ids[i] < p.next_id;
+  std::vector<std::uint32_t> old_index;
+  for (std::uint32_t i = 0; i < n; ++i)
+    if (keep[i]) old_index.push_back(i);
+  store_.compact(keep);
+  for (auto& k : kernels_) k->on_reindex(old_index, n);
+  if (neighbors_) neighbors_->update(positions(), true);
+}
+
 void System::step() {
   in_arena([&] {
     {
       ScopedTimer whole(profile_, "step");
-      emit();
-      rebuild();
-      integrate();
+      const SavePoint before = save_point();
+      try {
+        emit();
+        rebuild();
+        integrate();
+      } catch (...) {
+        roll_back(before);
+        throw;
+      }
       collide();
       cull();
     }
@@ -75,8 +119,11 @@ void System::emit() {
 
 void System::rebuild() {
   // Neighbour search (grid or k-d tree) is rebuilt here when some kernel
-  // declares NeighborNeeds, and only when stale; the octree will join it.
+  // declares NeighborNeeds, and only when stale. The octree belongs to the
+  // state being evaluated, so it is built at each derivative evaluation
+  // (accelerations()), planned here.
   ScopedTimer t(profile_, "rebuild");
+  if (!octree_planned_) plan_octree();
   if (!neighbors_planned_) plan_neighbors();
   if (!neighbors_) return;
   wrap_periodic();
@@ -88,9 +135,19 @@ void System::rebuild() {
 
 void System::integrate() {
   ScopedTimer t(profile_, "integrate");
-  PhaseSpace s{store_.vec(Attr::Position), store_.vec(Attr::Velocity), store_.vec(Attr::Acceleration),
-               store_.vec_len()};
-  const StepResult r = integrator_->step(s, a_valid_, *this, time(), desc_.dt);
+  double* x0 = store_.vec(Attr::Position);
+  double* v0 = store_.vec(Attr::Velocity);
+  double* x = desc_.rollback ? store_.back(Attr::Position) : x0;
+  double* v = desc_.rollback ? store_.back(Attr::Velocity) : v0;
+  PhaseSpace s{x0, v0, x, v, store_.vec(Attr::Acceleration), store_.vec_len()};
+  const bool a_was_valid = a_valid_;
+  a_valid_ = false;  // the block is overwritten from here on
+  const StepResult r = integrator_->step(s, a_was_valid, *this, time(), desc_.dt);
+  check_finite(x, v);
+  if (desc_.rollback) {
+    store_.swap_back(Attr::Position);
+    store_.swap_back(Attr::Velocity);
+  }
   a_valid_ = r.a_valid;
   ++step_;
   // Compensated (Neumaier) sum: a million steps keep the clock exact to
@@ -100,7 +157,6 @@ void System::integrate() {
   time_ = sum;
   last_dt_ = r.dt_taken;
   desc_.dt = r.dt_next;
-  check_finite();
 }
 
 void System::collide() {
@@ -157,12 +213,57 @@ void System::observe() {
 
 const Neighbors* System::prepare_neighbors() {
   in_arena([&] {
+    plan_octree();
     plan_neighbors();
     if (!neighbors_) return;
     wrap_periodic();
     neighbors_->update(positions(), false);
   });
   return neighbors_.get();
+}
+
+void System::plan_octree() {
+  OctreeNeeds merged;
+  std::string first;
+  for (const auto& k : kernels_) {
+    const OctreeNeeds o = k->needs().octree;
+    if (!o.active()) continue;
+    // One tree serves every kernel that walks one, so they must agree.
+    if (!first.empty() && !(o == merged))
+      throw std::invalid_argument("kernels '" + first + "' and '" + std::string(k->name()) +
+                                  "' ask for octrees with different leaf sizes or opening angles");
+    if (first.empty()) first = k->name();
+    merged = o;
+  }
+  octree_needs_ = merged;
+  if (merged.active() && !octree_) octree_ = std::make_unique<Octree>();
+  if (!merged.active()) octree_.reset();
+  octree_planned_ = true;
+}
+
+void System::build_octree(const double* x) const {
+  ScopedTimer t(profile_, "octree");
+  const std::size_t st = store_.stride();
+  const double* m = store_.has(Attr::Mass) ? store_.scalar(Attr::Mass) : nullptr;
+  octree_->build(x, x + st, x + 2 * st, m, store_.uniform_mass(), store_.size(),
+                 {.leaf_size = octree_needs_.leaf_size, .theta = octree_needs_.theta});
+  ++octree_epoch_;
+}
+
+ForceState System::state_for(std::size_t k, const double* x, const double* v, double t) const {
+  ForceState s{store_, x, v, t, neighbors_.get(), octree_.get()};
+  // A cache is told apart from a stale one by the octree build it came
+  // from, so only kernels that walk the octree keep one.
+  if (octree_ && kernels_[k]->needs().potential_cache) {
+    std::vector<double>& cache = potential_cache_[k];
+    if (cache.size() != store_.size()) {
+      cache.assign(store_.size(), 0.0);
+      potential_epoch_[k] = 0;
+    }
+    s.potential = cache.data();
+    s.potential_current = potential_epoch_[k] != 0 && potential_epoch_[k] == octree_epoch_;
+  }
+  return s;
 }
 
 void System::ensure_accelerations() {
@@ -175,14 +276,21 @@ void System::ensure_accelerations() {
 
 void System::accelerations(const double* x, const double* v, double t, double* a) {
   ++evaluations_;
+  if (!octree_planned_) plan_octree();
   const std::size_t len = store_.vec_len();
   parallel_for(len, kElementGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) a[i] = 0.0;
   });
-  const ForceState s{store_, x, v, t, neighbors_.get()};
-  for (const auto& k : kernels_) {
-    ScopedTimer timer(profile_, k->name());
-    k->accumulate(s, a);
+  if (octree_) build_octree(x);
+  for (std::size_t k = 0; k < kernels_.size(); ++k) {
+    const ForceState s = state_for(k, x, v, t);
+    {
+      ScopedTimer timer(profile_, kernels_[k]->name());
+      kernels_[k]->accumulate(s, a);
+    }
+    // The cache now holds this state's potential (x is the state the tree
+    // was just built from).
+    if (s.potential) potential_epoch_[k] = octree_epoch_;
   }
   if (!store_.has(Attr::Pinned)) return;
   const std::uint8_t* pinned = store_.flags(Attr::Pinned);
@@ -200,8 +308,12 @@ void System::jacobian_product(const double* x, const double* v, double t, const 
   parallel_for(len, kElementGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) out[i] = 0.0;
   });
-  const ForceState s{store_, x, v, t};
-  for (const auto& k : kernels_) k->jacobian_product(s, ux, uv, out);
+  if (octree_ && !octree_->built_from(x, x + store_.stride(), x + 2 * store_.stride(), store_.size())) build_octree(x);
+  for (std::size_t k = 0; k < kernels_.size(); ++k) {
+    ForceState s = state_for(k, x, v, t);
+    s.potential = nullptr;  // a Jacobian product computes no potential
+    kernels_[k]->jacobian_product(s, ux, uv, out);
+  }
   // Pinned particles' accelerations are held at zero, so are their rows.
   filter_constrained(out);
 }
@@ -239,11 +351,11 @@ StepCounters System::counters() const {
   return c;
 }
 
-void System::check_finite() const {
+void System::check_finite(const double* x, const double* v) const {
   // Lowest offending index wins, whatever the thread count, so the report is
   // deterministic.
   const std::size_t n = store_.size(), st = store_.stride();
-  const double* arrays[2] = {store_.vec(Attr::Position), store_.vec(Attr::Velocity)};
+  const double* arrays[2] = {x, v};
   const std::size_t blocks = (n + kReduceBlock - 1) / kReduceBlock;
   // One block needs no heap: small systems run this check every step.
   std::size_t one = SIZE_MAX;
@@ -257,41 +369,75 @@ void System::check_finite() const {
   });
   for (std::size_t i : first) {
     if (i == SIZE_MAX) continue;
-    const double* x = arrays[0];
     const bool bad_x = !std::isfinite(x[i]) || !std::isfinite(x[st + i]) || !std::isfinite(x[2 * st + i]);
-    throw NonFiniteError(step_, store_.ids()[i], bad_x ? "position" : "velocity");
+    throw NonFiniteError(step_ + 1, store_.ids()[i], bad_x ? "position" : "velocity",
+                         desc_.rollback
+                             ? "; the state of the last good step is kept"
+                             : "; the state is left as the failed step made it (simulation.rollback is off)");
   }
 }
 
 Diagnostics System::diagnostics() const {
-  const std::size_t st = store_.stride();
-  const double* x = store_.vec(Attr::Position);
-  const double* v = store_.vec(Attr::Velocity);
-  // kinetic, momentum (3), angular momentum (3)
-  const auto sums = deterministic_sum<7>(store_.size(), [&](std::size_t i, std::array<double, 7>& acc) {
-    const double m = store_.mass(i);
-    const double px = x[i], py = x[st + i], pz = x[2 * st + i];
-    const double vx = v[i], vy = v[st + i], vz = v[2 * st + i];
-    acc[0] += 0.5 * m * (vx * vx + vy * vy + vz * vz);
-    acc[1] += m * vx;
-    acc[2] += m * vy;
-    acc[3] += m * vz;
-    acc[4] += m * (py * vz - pz * vy);
-    acc[5] += m * (pz * vx - px * vz);
-    acc[6] += m * (px * vy - py * vx);
-  });
   Diagnostics d;
-  d.step = step_;
-  d.time = time();
-  d.n = store_.size();
-  d.kinetic = sums[0];
-  d.momentum = {sums[1], sums[2], sums[3]};
-  d.angular_momentum = {sums[4], sums[5], sums[6]};
-  const ForceState s{store_, x, v, time(), neighbors_.get()};
-  for (const auto& k : kernels_)
-    if (k->has_potential()) d.potential += k->potential(s);
-  for (const auto& k : kernels_) k->measures(s, d.extra);
+  in_arena([&] {
+    const std::size_t st = store_.stride();
+    const double* x = store_.vec(Attr::Position);
+    const double* v = store_.vec(Attr::Velocity);
+    // kinetic, momentum (3), angular momentum (3)
+    const auto sums = deterministic_sum<7>(store_.size(), [&](std::size_t i, std::array<double, 7>& acc) {
+      const double m = store_.mass(i);
+      const double px = x[i], py = x[st + i], pz = x[2 * st + i];
+      const double vx = v[i], vy = v[st + i], vz = v[2 * st + i];
+      acc[0] += 0.5 * m * (vx * vx + vy * vy + vz * vz);
+      acc[1] += m * vx;
+      acc[2] += m * vy;
+      acc[3] += m * vz;
+      acc[4] += m * (py * vz - pz * vy);
+      acc[5] += m * (pz * vx - px * vz);
+      acc[6] += m * (px * vy - py * vx);
+    });
+    d.step = step_;
+    d.time = time();
+    d.n = store_.size();
+    d.kinetic = sums[0];
+    d.momentum = {sums[1], sums[2], sums[3]};
+    d.angular_momentum = {sums[4], sums[5], sums[6]};
+    // A tree of the current state: the last evaluation's when it was this
+    // state (its potential caches are then current), else a new one.
+    if (octree_ && !octree_->built_from(x, x + st, x + 2 * st, store_.size())) build_octree(x);
+    for (std::size_t k = 0; k < kernels_.size(); ++k) {
+      if (!kernels_[k]->has_potential()) continue;
+      const ForceState s = state_for(k, x, v, time());
+      d.potential += kernels_[k]->potential(s);
+    }
+    for (std::size_t k = 0; k < kernels_.size(); ++k) kernels_[k]->measures(state_for(k, x, v, time()), d.extra);
+  });
   return d;
+}
+
+std::vector<std::string> System::describe_spatial() const {
+  std::vector<std::string> out;
+  if (neighbors_) out.push_back("neighbour search: " + neighbors_->describe());
+  if (octree_needs_.active()) {
+    std::string users;
+    for (const auto& k : kernels_)
+      if (k->needs().octree.active()) users += (users.empty() ? "" : ", ") + std::string(k->name());
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "octree: Morton keys, leaf %d, theta %g, built from every evaluated state; ",
+                  octree_needs_.leaf_size, octree_needs_.theta);
+    out.push_back(
+        buf + ("for " + users) +
+        (octree_ && octree_->size() > 0
+             ? "; " + std::to_string(octree_->bytes() / std::max<std::size_t>(1, octree_->size())) + " B/particle"
+             : ""));
+  }
+  return out;
+}
+
+double System::spatial_bytes_per_particle() const {
+  double b = neighbors_ ? neighbors_->bytes_per_particle() : 0.0;
+  if (octree_ && octree_->size() > 0) b += static_cast<double>(octree_->bytes()) / static_cast<double>(octree_->size());
+  return b;
 }
 
 }  // namespace partix

@@ -22,6 +22,10 @@
 #include "partix/system/profile.hpp"
 
 namespace partix {
+class Octree;
+}
+
+namespace partix {
 
 struct CullDesc {
   std::optional<Vec3> bounds_min{};  // particles leaving [min, max] are removed
@@ -38,6 +42,10 @@ struct SystemDesc {
   CullDesc cull;
   int threads = 0;           // 0: the caller's arena (or TBB's default)
   NeighborDesc neighbors{};  // structure, reordering and skin of neighbour search
+  // Keep the last good state when a step fails: the integrator writes the
+  // new positions and velocities into spare blocks (48 B/particle, no extra
+  // pass) that are swapped in once the step passed its checks.
+  bool rollback = true;
 };
 
 struct Diagnostics {
@@ -64,7 +72,7 @@ class System final : public Derivatives {
 
   // Set-up. Each addition allocates the attributes it declares.
   void add_kernel(std::unique_ptr<ForceKernel> k);
-  void add_collider(const ColliderDesc& c) { colliders_.push_back(c); }
+  void add_collider(std::unique_ptr<Collider> c) { colliders_.push_back(std::move(c)); }
   void add_emitter(const EmitterDesc& e);
   // Called in the observe phase after every step (and by observe_now()).
   void add_observer(std::function<void(System&)> f) { observers_.push_back(std::move(f)); }
@@ -72,6 +80,12 @@ class System final : public Derivatives {
   void set_arena(oneapi::tbb::task_arena* arena) { host_arena_ = arena; }
 
   // One step of dt: emit, rebuild, integrate, collide, cull, observe.
+  // Either commits a state that passed its checks, or throws
+  // NonFiniteError / SolverError and leaves the last good state in place
+  // (particles, attributes, time, step count, dt, emitters' carries), so a
+  // host may retry with a smaller dt. With desc().rollback off, a failed
+  // step leaves the state as the failure found it (the message says so).
+  // Exceptions of observers (outputs) pass through after the commit.
   void step();
   // Runs the observers on the current state (the initial state, typically).
   void observe_now();
@@ -98,7 +112,7 @@ class System final : public Derivatives {
   std::uint64_t culled() const { return culled_; }
   const Integrator& integrator() const { return *integrator_; }
   const std::vector<std::unique_ptr<ForceKernel>>& kernels() const { return kernels_; }
-  std::span<const ColliderDesc> colliders() const { return colliders_; }
+  std::span<const std::unique_ptr<Collider>> colliders() const { return colliders_; }
   std::size_t emitter_count() const { return emitters_.size(); }
   const Profile& profile() const { return profile_; }
   // Phase and kernel timing (on by default; see Profile::set_enabled).
@@ -109,17 +123,29 @@ class System final : public Derivatives {
   // Throws std::invalid_argument when the scene's choice cannot serve them.
   const Neighbors* prepare_neighbors();
   const Neighbors* neighbors() const { return neighbors_.get(); }
+  // The Barnes-Hut octree of the last evaluation; null when no kernel asks.
+  const Octree* octree() const { return octree_.get(); }
+  // One line per spatial structure the kernels asked for (`partix info`).
+  std::vector<std::string> describe_spatial() const;
+  // Bytes per particle held by spatial structures (neighbour search, octree).
+  double spatial_bytes_per_particle() const;
 
  private:
   template <class F>
-  void in_arena(F&& f);
+  void in_arena(F&& f) const;
+  struct SavePoint;
+  SavePoint save_point() const;
+  void roll_back(const SavePoint& p);
+  void plan_octree();
+  void build_octree(const double* x) const;
+  ForceState state_for(std::size_t kernel, const double* x, const double* v, double t) const;
   void emit();
   void rebuild();
   void integrate();
   void collide();
   void cull();
   void observe();
-  void check_finite() const;
+  void check_finite(const double* x, const double* v) const;
   void plan_neighbors();
   void wrap_periodic();
   void reorder_store();
@@ -128,13 +154,13 @@ class System final : public Derivatives {
   SystemDesc desc_;
   ParticleStore store_;
   std::vector<std::unique_ptr<ForceKernel>> kernels_{};
-  std::vector<ColliderDesc> colliders_{};
+  std::vector<std::unique_ptr<Collider>> colliders_{};
   std::vector<Emitter> emitters_{};
   std::vector<std::function<void(System&)>> observers_{};
   std::unique_ptr<Integrator> integrator_;
   std::unique_ptr<oneapi::tbb::task_arena> own_arena_;
   oneapi::tbb::task_arena* host_arena_ = nullptr;
-  Profile profile_;
+  mutable Profile profile_;  // timing is not state: const evaluations record too
   double time_ = 0.0;
   double time_comp_ = 0.0;  // compensation term of the running time sum
   double last_dt_ = 0.0;    // the step the integrator last took
@@ -146,6 +172,15 @@ class System final : public Derivatives {
   std::uint64_t culled_ = 0;
   std::unique_ptr<Neighbors> neighbors_;
   bool neighbors_planned_ = false;
+  // The octree and the kernels' potential caches are rebuilt from whatever
+  // state is evaluated (mutable: diagnostics() of a const system may need
+  // a tree of the current state).
+  OctreeNeeds octree_needs_{};
+  bool octree_planned_ = false;
+  mutable std::unique_ptr<Octree> octree_;
+  mutable std::uint64_t octree_epoch_ = 0;  // builds so far
+  mutable std::vector<std::vector<double>> potential_cache_;
+  mutable std::vector<std::uint64_t> potential_epoch_;  // octree build each cache belongs to (0: none)
 };
 
 }  // namespace partix

@@ -1,13 +1,21 @@
 #pragma once
-// The attribute registry: the standard per-particle attributes and the set
-// type with which kernels, integrators and outputs declare what they need.
+// The attribute registry: per-particle attributes by name, shape and type,
+// and the set type with which kernels, generators and outputs declare what
+// they need. An attribute is one registration: the built-ins are one row
+// each of the table in attributes.cpp (with their enumerator here); a host
+// adds its own at run time with register_attribute(). Snapshots write
+// every allocated attribute under its registered column names.
+#include <array>
+#include <bit>
 #include <cstdint>
+#include <optional>
 #include <string_view>
 
 namespace partix {
 
-// Standard attributes. Position, velocity, acceleration and id are always
-// present; the rest are allocated only when something in the scene asks.
+// Attribute ids. Position, velocity, acceleration and id are always present;
+// the rest are allocated only when something in the scene asks. Ids past
+// the built-ins belong to host registrations.
 enum class Attr : std::uint8_t {
   Position,      // 3 doubles, length units
   Velocity,      // 3 doubles, length / time
@@ -18,42 +26,35 @@ enum class Attr : std::uint8_t {
   Lifetime,      // 1 double, age at which the particle is culled
   Pinned,        // 1 byte; pinned particles do not move
   Id,            // 1 uint64, stable across reorder, emission and removal
-  kCount
 };
 
-inline constexpr int kAttrCount = static_cast<int>(Attr::kCount);
+inline constexpr int kBuiltinAttrCount = 9;
+inline constexpr int kMaxAttrs = 64;  // built-ins plus host registrations
+
+enum class AttrType : std::uint8_t { F64, U64, U8 };
 
 struct AttrInfo {
-  std::string_view name;
-  int components;
-  int bytes_per_component;
+  std::string_view name;                      // identifier in messages and outputs
+  int components = 1;                         // 1 or 3 (a 3-vector is three blocks)
+  AttrType type = AttrType::F64;              // element type of each component
+  std::array<std::string_view, 3> columns{};  // CSV column name of each component
+  std::string_view unit{};                    // for documentation: "length", "mass", ...
+  int bytes_per_component() const { return type == AttrType::U8 ? 1 : 8; }
+  int bytes() const { return components * bytes_per_component(); }
 };
 
-constexpr AttrInfo attr_info(Attr a) {
-  switch (a) {
-    case Attr::Position:
-      return {"position", 3, 8};
-    case Attr::Velocity:
-      return {"velocity", 3, 8};
-    case Attr::Acceleration:
-      return {"acceleration", 3, 8};
-    case Attr::Mass:
-      return {"mass", 1, 8};
-    case Attr::Radius:
-      return {"radius", 1, 8};
-    case Attr::Age:
-      return {"age", 1, 8};
-    case Attr::Lifetime:
-      return {"lifetime", 1, 8};
-    case Attr::Pinned:
-      return {"pinned", 1, 1};
-    case Attr::Id:
-      return {"id", 1, 8};
-    case Attr::kCount:
-      break;
-  }
-  return {"?", 0, 0};
-}
+// The attribute's registration. Valid for every id returned by
+// register_attribute() or named above.
+const AttrInfo& attr_info(Attr a);
+// Number of registered attributes (ids 0 .. attr_count() - 1).
+int attr_count();
+// The id registered under `name`, if any.
+std::optional<Attr> find_attribute(std::string_view name);
+// Registers a host attribute (at set-up, before systems that use it are
+// built; not concurrently with running systems). The name must be new; the
+// strings are copied. Throws std::invalid_argument on a duplicate name, a
+// bad shape, or when all kMaxAttrs ids are taken.
+Attr register_attribute(const AttrInfo& info);
 
 // A small bit set over Attr.
 class AttrSet {
@@ -65,11 +66,35 @@ class AttrSet {
   constexpr void insert(Attr a) { bits_ |= bit(a); }
   constexpr void insert(AttrSet o) { bits_ |= o.bits_; }
   constexpr bool contains(Attr a) const { return (bits_ & bit(a)) != 0; }
+  constexpr bool contains(AttrSet o) const { return (bits_ & o.bits_) == o.bits_; }
+  constexpr bool empty() const { return bits_ == 0; }
+  constexpr AttrSet minus(AttrSet o) const {
+    AttrSet r;
+    r.bits_ = bits_ & ~o.bits_;
+    return r;
+  }
   constexpr bool operator==(const AttrSet&) const = default;
 
+  // Iteration in id order (the order of snapshot columns).
+  class iterator {
+   public:
+    constexpr iterator(std::uint64_t rest) : rest_(rest) {}
+    constexpr Attr operator*() const { return static_cast<Attr>(std::countr_zero(rest_)); }
+    constexpr iterator& operator++() {
+      rest_ &= rest_ - 1;
+      return *this;
+    }
+    constexpr bool operator==(const iterator&) const = default;
+
+   private:
+    std::uint64_t rest_;
+  };
+  constexpr iterator begin() const { return {bits_}; }
+  constexpr iterator end() const { return {0}; }
+
  private:
-  static constexpr std::uint32_t bit(Attr a) { return 1u << static_cast<int>(a); }
-  std::uint32_t bits_ = 0;
+  static constexpr std::uint64_t bit(Attr a) { return std::uint64_t{1} << static_cast<int>(a); }
+  std::uint64_t bits_ = 0;
 };
 
 // What every store has, whatever the scene.

@@ -66,7 +66,15 @@ class ParticleStore {
   // for tests and error reports, not for hot paths).
   std::size_t find(std::uint64_t id) const;
 
-  // Bytes per particle of the allocated attributes (uniform mass: zero).
+  // Back buffers of position and velocity: a second 3 * stride block each,
+  // into which a step writes its new state, so that the last good state
+  // stays in place until the step is committed with swap_back(). Contents
+  // are not part of the state (not kept by add, compact or permute).
+  double* back(Attr a);
+  void swap_back(Attr a);
+
+  // Bytes per particle of the allocated attributes (uniform mass: zero;
+  // back buffers not included).
   std::size_t bytes_per_particle() const;
   std::uint64_t next_id() const { return next_id_; }
 
@@ -76,7 +84,10 @@ class ParticleStore {
   void grow_to(std::size_t capacity);
   std::size_t column_bytes(Attr a, std::size_t stride) const;
 
-  std::array<AlignedBuffer, kAttrCount> columns_;
+  static int back_slot(Attr a);
+
+  std::array<AlignedBuffer, kMaxAttrs> columns_;
+  std::array<AlignedBuffer, 2> back_;     // position, velocity
   std::array<AlignedBuffer, 3> scratch_;  // reused by compact and permute: 3-vectors, 8-byte scalars, bytes
   AttrSet allocated_;
   std::size_t size_ = 0;

@@ -36,4 +36,7 @@ class CounterRng {
   std::uint64_t state_;
 };
 
+// The generator plug-ins and kernels draw from (one name to change).
+using Rng = CounterRng;
+
 }  // namespace partix

@@ -8,12 +8,14 @@
 
 #include "partix/core/vec3.hpp"
 #include "partix/forces/force_kernel.hpp"
+#include "partix/plugin/descs.hpp"
 
 namespace partix {
 
 enum class FlockBoundary : std::uint8_t { Periodic, Walls, Open };
 
 struct BoidsDesc {
+  static constexpr std::string_view kType = "boids";
   double radius = 1.0;             // interaction radius of alignment and cohesion, length
   double separation_radius = 0.3;  // separation acts within this (<= radius), length
   double separation = 1.5;         // weight of separation (sum of -d/|d|^2)
@@ -31,7 +33,8 @@ struct BoidsDesc {
   Vec3 box_max{10.0, 10.0, 10.0};
   double wall_margin = 1.0;     // soft walls push back within this distance, length
   double wall_strength = 20.0;  // push per unit depth, 1/time^2
-  std::uint64_t seed = 1;       // noise stream (the scene's seed)
+  std::uint64_t seed = 1;       // noise stream (set to the scene's seed when built from a scene)
+  std::unique_ptr<ForceKernel> build(BuildContext& c) const;
 };
 
 class Boids final : public ForceKernel {

@@ -1,11 +1,14 @@
 #pragma once
 #include "partix/forces/force_kernel.hpp"
+#include "partix/plugin/descs.hpp"
 
 namespace partix {
 
 struct DragDesc {
+  static constexpr std::string_view kType = "drag";
   double linear = 0.0;     // k1: force -k1 v, mass / time
   double quadratic = 0.0;  // k2: force -k2 |v| v, mass / length
+  std::unique_ptr<ForceKernel> build(BuildContext&) const;
 };
 
 // Linear and quadratic drag against a fluid at rest.

@@ -5,7 +5,9 @@
 // (which may be an integrator's stage, not the store's own arrays), and may
 // report its potential energy. Each kernel writes only the acceleration
 // slots of the particles it owns in a pass, summing in a fixed order, so
-// results do not depend on the thread count.
+// results do not depend on the thread count. accumulate() is const and a
+// kernel keeps no state that it depends on: the system owns every spatial
+// structure and cache and hands them over in ForceState.
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -22,19 +24,36 @@
 namespace partix {
 
 class Neighbors;  // partix/spatial/neighbors.hpp
+class Octree;     // partix/spatial/octree.hpp
 
-// Spatial structures a kernel may ask the system to keep up to date.
-enum class Spatial : std::uint8_t { None, Grid, KdTree, Octree };
+// Neighbour structure a kernel prefers under simulation.neighbors = "auto".
+enum class Spatial : std::uint8_t { None, Grid, KdTree };
+
+// The Barnes-Hut octree a kernel asks the system for. Kernels with the
+// same parameters share one tree; it is built from each state the
+// integrator evaluates (once per derivative evaluation).
+struct OctreeNeeds {
+  int leaf_size = 0;   // most particles in a leaf (0: no octree)
+  double theta = 0.0;  // opening angle the nodes' acceptance radii are set for
+  bool active() const { return leaf_size > 0; }
+  bool operator==(const OctreeNeeds&) const = default;
+};
 
 struct KernelNeeds {
-  AttrSet attributes;  // attributes read beyond position/velocity
-  Spatial spatial =
-      Spatial::None;  // structure to rebuild before integrating (Grid / KdTree: a preference under neighbors = "auto")
-  NeighborNeeds neighbors{};  // radius / k / periodic box of its neighbour queries
+  AttrSet attributes;               // attributes read beyond position/velocity
+  Spatial spatial = Spatial::None;  // neighbour-structure preference (Grid / KdTree) under neighbors = "auto"
+  NeighborNeeds neighbors{};        // radius / k / periodic box of its neighbour queries
+  OctreeNeeds octree{};             // the octree it walks
+  // The system keeps a per-particle potential buffer for this kernel,
+  // filled alongside the forces, so diagnostics of the last evaluated
+  // state cost no second evaluation (see ForceState::potential).
+  bool potential_cache = false;
 };
 
 // A state of the system as a kernel reads it. x and v are full 3*stride
 // blocks in the store's layout: component c of particle i is at c*stride+i.
+// Every structure the kernel declared in its needs is here, built for this
+// state (the octree) or for the step's start (neighbour search).
 struct ForceState {
   const ParticleStore& store;  // masses, radii, ids, pinned flags
   const double* x;
@@ -43,6 +62,14 @@ struct ForceState {
   // Built by the rebuild phase when some kernel declared NeighborNeeds;
   // null otherwise. Query it with points() (this state's positions).
   const Neighbors* neighbors = nullptr;
+  // Built from x when some kernel declared OctreeNeeds; null otherwise.
+  const Octree* octree = nullptr;
+  // Kernels with needs().potential_cache: where accumulate() may write
+  // each particle's potential (kernel-defined units), and whether the
+  // buffer already holds it for exactly this state (potential() may then
+  // sum it instead of evaluating again). Owned by the system.
+  double* potential = nullptr;
+  bool potential_current = false;
   std::size_t n() const { return store.size(); }
   PointsView points() const { return {x, store.stride(), store.size()}; }
   std::size_t stride() const { return store.stride(); }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "partix/forces/force_kernel.hpp"
+#include "partix/plugin/descs.hpp"
 
 namespace partix {
 
@@ -17,6 +18,7 @@ enum class GravitySolver : std::uint8_t { Direct, BarnesHut };
 enum class GravityPrecision : std::uint8_t { Double, Mixed };
 
 struct GravityDesc {
+  static constexpr std::string_view kType = "gravity";
   GravitySolver solver = GravitySolver::BarnesHut;
   double G = 1.0;                                         // gravitational constant (N-body units: 1)
   double softening = 0.01;                                // Plummer softening length eps, length units
@@ -25,14 +27,15 @@ struct GravityDesc {
   int group_size = 64;                                    // most targets sharing one tree walk
   bool quadrupole = true;                                 // quadrupole moments (false: monopole only)
   GravityPrecision precision = GravityPrecision::Double;  // Barnes-Hut interaction arithmetic
+  std::unique_ptr<ForceKernel> build(BuildContext&) const;
 };
 
-// Per-evaluation counters, for benchmarks and `partix info`.
+// Counters of the last evaluation, for benchmarks (observations only:
+// nothing computed depends on them).
 struct GravityStats {
   double interactions = 0.0;  // particle-particle + particle-cell, last evaluation
   std::size_t nodes = 0;      // tree nodes, last evaluation (0 for direct)
-  double build_s = 0.0;       // tree build time, last evaluation
-  double walk_s = 0.0;        // force time, last evaluation
+  double walk_s = 0.0;        // force time, last evaluation (the system times the tree build)
 };
 
 class DirectGravity final : public ForceKernel {
@@ -51,33 +54,36 @@ class DirectGravity final : public ForceKernel {
   GravityDesc d_;
 };
 
-class Octree;
-
+// Barnes-Hut over the system's shared octree (ForceState::octree). The
+// potential comes almost free with the forces (the sums share every term),
+// so each evaluation fills the system's potential cache: diagnostics at the
+// last evaluated state (every leapfrog step) cost no second walk.
 class BarnesHutGravity final : public ForceKernel {
  public:
-  explicit BarnesHutGravity(const GravityDesc& d);
-  ~BarnesHutGravity() override;
+  explicit BarnesHutGravity(const GravityDesc& d) : d_(d) {}
   std::string_view name() const override { return "gravity_barnes_hut"; }
   std::string describe() const override;
-  KernelNeeds needs() const override { return {.attributes = {}, .spatial = Spatial::Octree}; }
+  KernelNeeds needs() const override {
+    KernelNeeds k;
+    k.octree = {.leaf_size = d_.leaf_size, .theta = d_.theta};
+    k.potential_cache = true;
+    return k;
+  }
   void accumulate(const ForceState& s, double* a) const override;
   bool has_potential() const override { return true; }
   double potential(const ForceState& s) const override;
+  // Potential per unit mass at each particle (phi_i), for tests.
   void potentials(const ForceState& s, double* phi) const;
   const GravityDesc& desc() const { return d_; }
   const GravityStats& stats() const { return stats_; }
-  // Bytes held between evaluations (tree, sorted copies), for memory reports.
-  std::size_t bytes() const;
 
  private:
   void evaluate(const ForceState& s, double* a, double* phi) const;
-  void ensure_potential(const ForceState& s) const;
   GravityDesc d_;
-  std::unique_ptr<Octree> tree_;
-  mutable std::vector<double> phi_;  // potential per unit mass of the last evaluation
   mutable GravityStats stats_;
 };
 
+// The kernel of d.solver (what GravityDesc::build makes).
 std::unique_ptr<ForceKernel> make_gravity(const GravityDesc& d);
 
 }  // namespace partix

@@ -1,8 +1,11 @@
 #pragma once
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "partix/forces/force_kernel.hpp"
+#include "partix/plugin/descs.hpp"
 
 namespace partix {
 
@@ -12,6 +15,18 @@ struct Spring {
   double rest_length = 0.0;  // length units
   double stiffness = 0.0;    // ks, force / length
   double damping = 0.0;      // kd, force * time / length, along the axis
+};
+
+// Springs between explicit particle indices (bodies first, then generators,
+// in file order).
+struct SpringsDesc {
+  static constexpr std::string_view kType = "springs";
+  double stiffness = 1.0;
+  double damping = 0.0;
+  std::optional<double> rest_length{};  // unset: each spring's initial length
+  std::vector<std::array<std::uint32_t, 2>> pairs{};
+  std::unique_ptr<ForceKernel> build(BuildContext& c) const;
+  void check(const SceneDesc& s, Keys& k) const;
 };
 
 // Damped Hooke springs: F_a = -[ks (|l| - r) + kd (dl/dt . l)/|l|] l/|l|,

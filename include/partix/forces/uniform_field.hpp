@@ -1,11 +1,14 @@
 #pragma once
 #include "partix/core/vec3.hpp"
 #include "partix/forces/force_kernel.hpp"
+#include "partix/plugin/descs.hpp"
 
 namespace partix {
 
 struct UniformFieldDesc {
+  static constexpr std::string_view kType = "uniform";
   Vec3 g{0.0, 0.0, -9.81};  // acceleration, length / time^2
+  std::unique_ptr<ForceKernel> build(BuildContext&) const;
 };
 
 // Constant acceleration g on every unpinned particle (potential -m g.x).

@@ -8,6 +8,7 @@
 #include <memory>
 #include <span>
 #include <string_view>
+#include <vector>
 
 namespace partix {
 
@@ -49,12 +50,21 @@ struct StepCounters {
   std::int64_t cg_unconverged = 0;     // linear solves that stopped at the iteration limit (round-off bound)
 };
 
-// The phase-space state the integrator advances in place.
+// The phase-space state of one step: the integrator reads the step's start
+// (x0, v0) and writes the new state to (x, v), so the system can keep the
+// last good state until the step has passed its checks. x may alias x0 and
+// v alias v0 (the step then works in place): read x0 / v0 only before
+// writing the same elements of x / v, pass by pass.
 struct PhaseSpace {
-  double* x;        // positions, 3*stride
-  double* v;        // velocities, 3*stride
-  double* a;        // accelerations, 3*stride (the store's attribute)
-  std::size_t len;  // 3*stride
+  const double* x0;  // positions at the step's start, 3*stride
+  const double* v0;  // velocities at the step's start, 3*stride
+  double* x;         // new positions, 3*stride
+  double* v;         // new velocities, 3*stride
+  double* a;         // accelerations, 3*stride (the store's attribute): of (x0, v0) on entry when a_valid,
+                     // of (x, v) on return when StepResult::a_valid
+  std::size_t len;   // 3*stride
+  // The same step in place on (x, v): for methods composed of sub-steps.
+  PhaseSpace in_place() const { return {x, v, x, v, a, len}; }
 };
 
 // What one step did. Fixed-step methods take the dt they are given;
@@ -83,13 +93,13 @@ class Integrator {
 };
 
 struct IntegratorOptions;
-// Creates an integrator by scene name; nullptr for an unknown name.
+// Creates a registered integrator by scene name; nullptr for an unknown name.
 std::unique_ptr<Integrator> make_integrator(std::string_view name);
 // The same, with the adaptive and implicit settings of a scene.
 std::unique_ptr<Integrator> make_integrator(std::string_view name, const IntegratorOptions& options);
-// Every name make_integrator accepts, for validation messages and docs.
-std::span<const std::string_view> integrator_names();
-// True for the methods that choose their own step (dopri5, bs32, doubling).
+// Every registered name, sorted (validation messages and docs).
+std::vector<std::string_view> integrator_names();
+// True for the registered methods that choose their own step.
 bool is_adaptive_integrator(std::string_view name);
 
 }  // namespace partix

@@ -24,9 +24,10 @@ class DiagnosticsWriter {
   bool header_written_ = false;
 };
 
-// Writes id, x, y, z, vx, vy, vz, ax, ay, az, then mass and radius where the
-// store has them. Written to a temporary name and renamed, so a snapshot on
-// disk is always whole.
+// Writes the id, then every allocated attribute under its registered column
+// names (x, y, z, vx, vy, vz, ax, ay, az, then mass, radius, ... where the
+// store has them). Written to a temporary name and renamed, so a snapshot
+// on disk is always whole. Throws OutputError.
 void write_snapshot_csv(const System& sys, const std::string& path);
 
 // Appends a number with 17 significant digits (shortest exact for doubles

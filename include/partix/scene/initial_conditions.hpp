@@ -1,11 +1,14 @@
 #pragma once
 // Initial-condition generators for self-gravitating systems. Each particle
 // draws from its own counter-based stream (seed, stream, index), so the
-// sample is the same for any thread count.
+// sample is the same for any thread count. G is the scene's gravity
+// kernel's (1 without one).
 #include <cstdint>
+#include <string_view>
 #include <vector>
 
 #include "partix/core/vec3.hpp"
+#include "partix/plugin/descs.hpp"
 
 namespace partix {
 
@@ -23,12 +26,16 @@ enum class SpheroidProfile : std::uint8_t { Plummer, Hernquist };
 // cumulative mass, speeds by rejection from the distribution function.
 // Defaults are N-body units (G = M = 1, E = -1/4, virial radius 1).
 struct PlummerDesc {
+  static constexpr std::string_view kType = "plummer";
   std::int64_t count = 100000;
   double mass = 1.0;                         // total mass
   double scale_radius = 0.5890486225480862;  // a = 3 pi / 16
   double truncation = 0.0;                   // outer radius (0: none)
   Vec3 center{};
   Vec3 velocity{};
+  std::size_t particles() const { return static_cast<std::size_t>(count); }
+  void masses(const SceneDesc& s, std::vector<double>& out) const;
+  void place(PlaceContext& c) const;
 };
 
 struct SpheroidDesc {
@@ -44,6 +51,7 @@ struct SpheroidDesc {
 // with a Gaussian dispersion; spheroids isotropic from the Jeans equation in
 // the total enclosed mass. Close to equilibrium, not exact.
 struct DiskGalaxyDesc {
+  static constexpr std::string_view kType = "disk_galaxy";
   std::int64_t disk_count = 100000;
   double disk_mass = 1.0;
   double scale_length = 1.0;      // R_d
@@ -57,15 +65,22 @@ struct DiskGalaxyDesc {
   Vec3 center{};
   Vec3 velocity{};
   Vec3 spin{0.0, 0.0, 1.0};  // disk angular momentum direction
+  std::size_t particles() const { return static_cast<std::size_t>(disk_count + bulge.count + halo.count); }
+  void masses(const SceneDesc& s, std::vector<double>& out) const;
+  void place(PlaceContext& c) const;
 };
 
 // Two disk galaxies on a parabolic orbit (Toomre & Toomre 1972).
 struct GalaxyPairDesc {
+  static constexpr std::string_view kType = "galaxy_pair";
   DiskGalaxyDesc galaxy{};    // the first; the second is the same scaled by mass_ratio
   double mass_ratio = 1.0;    // second / first, masses only
   double pericenter = 1.0;    // closest approach of the centres
   double separation = 8.0;    // initial distance of the centres
   Vec3 spin2{0.0, 0.0, 1.0};  // disk axis of the second galaxy
+  std::size_t particles() const { return 2 * galaxy.particles(); }
+  void masses(const SceneDesc& s, std::vector<double>& out) const;
+  void place(PlaceContext& c) const;
 };
 
 ParticleSet sample_plummer(const PlummerDesc& d, double G, std::uint64_t seed, std::uint64_t stream);
@@ -74,5 +89,11 @@ ParticleSet sample_galaxy_pair(const GalaxyPairDesc& d, double G, std::uint64_t 
 
 // Per-particle masses of each generator without sampling (for the mass plan).
 std::vector<double> distinct_masses(const DiskGalaxyDesc& d);
+
+// Appends a sampled set to the store (masses where it has a mass array,
+// the uniform radius where it has radii).
+void place_set(const ParticleSet& set, PlaceContext& c);
+// G of the scene's gravity kernel, 1 without one.
+double gravity_constant(const SceneDesc& s);
 
 }  // namespace partix

@@ -14,5 +14,8 @@ namespace partix {
 SceneDesc load_scene(const std::string& path, std::span<const std::string> overrides = {});
 // Same for text in memory; `source` names it in messages.
 SceneDesc parse_scene(std::string_view text, const std::string& source, std::span<const std::string> overrides = {});
+// Adds the scene library's own plug-ins to the registry (the load
+// functions call it; a host listing registry() before loading may too).
+void register_scene_plugins();
 
 }  // namespace partix

@@ -1,33 +1,43 @@
 #pragma once
-// Particle-collider contacts resolved in the collide phase: positional
-// projection onto the surface plus a velocity response with restitution and
-// Coulomb friction. A particle's radius counts where the scene has radii.
-#include <variant>
+// The collider interface. Colliders are resolved in the collide phase:
+// each moves a particle that penetrates it back to its surface and responds
+// with restitution and Coulomb friction. A particle's radius counts where
+// the scene has radii. Each collider is one plug-in file (colliders/).
+#include <cstddef>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
 
 #include "partix/core/particle_store.hpp"
-#include "partix/core/vec3.hpp"
 
 namespace partix {
 
-struct PlaneDesc {
-  Vec3 point{};                // a point on the plane
-  Vec3 normal{0.0, 0.0, 1.0};  // side particles are kept on (normalised on use)
-  double restitution = 0.5;    // normal velocity kept after impact, 0..1
-  double friction = 0.0;       // Coulomb coefficient, >= 0
+// One particle as a collider sees it (a copy, written back on contact).
+struct ColliderParticle {
+  double x[3];
+  double v[3];
+  double r;
 };
 
-struct BoxDesc {
-  Vec3 min{-1.0, -1.0, -1.0};
-  Vec3 max{1.0, 1.0, 1.0};
-  bool inside = true;  // true: particles are kept inside (a container); false: outside (an obstacle)
-  double restitution = 0.5;
-  double friction = 0.0;
+class Collider {
+ public:
+  virtual ~Collider() = default;
+  virtual std::string_view name() const = 0;
+  // One line for `partix info`.
+  virtual std::string describe() const = 0;
+  // Moves p out of the collider and responds; returns whether it touched.
+  virtual bool resolve(ColliderParticle& p) const = 0;
 };
 
-using ColliderDesc = std::variant<PlaneDesc, BoxDesc>;
+// Applies every collider to every unpinned particle, in order; returns the
+// number of particles that touched one (the system needs to know whether
+// positions moved).
+std::size_t resolve_collisions(std::span<const std::unique_ptr<Collider>> colliders, ParticleStore& store);
 
-// Applies every collider to every particle; returns the number of contacts
-// resolved (the system needs to know whether positions moved).
-std::size_t resolve_collisions(std::span<const ColliderDesc> colliders, ParticleStore& store);
+// The response at a contact with outward unit normal n: the approaching
+// normal velocity is reflected with restitution e, and the tangential
+// velocity reduced by the Coulomb impulse mu (1 + e) |v_n|, never reversed.
+void respond(ColliderParticle& p, const double n[3], double e, double mu);
 
 }  // namespace partix

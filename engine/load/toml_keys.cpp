@@ -1,4 +1,4 @@
-#include "toml_reader.hpp"
+#include "toml_keys.hpp"
 
 #include <charconv>
 #include <sstream>
@@ -8,15 +8,8 @@
 namespace partix::detail {
 namespace {
 
-// Shortest text that reads back as the same double (1.15, not 1.1499...).
-std::string fmt_number(double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
 std::string describe_value(const toml::node& n) {
-  if (auto v = n.as_floating_point()) return fmt_number(v->get());
+  if (auto v = n.as_floating_point()) return format_number(v->get());
   if (auto v = n.as_integer()) return std::to_string(v->get());
   if (auto v = n.as_string()) return "\"" + v->get() + "\"";
   if (auto v = n.as_boolean()) return v->get() ? "true" : "false";
@@ -25,34 +18,16 @@ std::string describe_value(const toml::node& n) {
   return "a value of another type";
 }
 
-std::string one_of(const std::vector<std::string_view>& options) {
-  std::string want = "one of";
-  for (std::size_t k = 0; k < options.size(); ++k) {
-    want += k ? ", \"" : " \"";
-    want += options[k];
-    want += '"';
-  }
-  return want;
-}
-
 }  // namespace
 
-std::string Range::describe() const {
-  if (lo <= -1e308 && hi >= 1e308) return "a number";
-  if (hi >= 1e308) return std::string("a number ") + (lo_open ? "> " : ">= ") + fmt_number(lo);
-  if (lo <= -1e308) return std::string("a number ") + (hi_open ? "< " : "<= ") + fmt_number(hi);
-  return "a number in " + std::string(lo_open ? "(" : "[") + fmt_number(lo) + ", " + fmt_number(hi) +
-         (hi_open ? ")" : "]");
-}
-
-TableReader::TableReader(const toml::table& t, std::string path, std::string file)
+TomlKeys::TomlKeys(const toml::table& t, std::string path, std::string file)
     : t_(t), path_(std::move(path)), file_(std::move(file)) {}
 
-std::string TableReader::key_path(std::string_view key) const {
+std::string TomlKeys::key_path(std::string_view key) const {
   return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
 }
 
-std::string TableReader::location(const toml::node* n) const {
+std::string TomlKeys::location(const toml::node* n) const {
   if (n && n->source().path && n->source().path->rfind("--set", 0) == 0) return *n->source().path;
   std::string loc = file_;
   if (n && n->source().begin.line > 0) {
@@ -64,20 +39,20 @@ std::string TableReader::location(const toml::node* n) const {
   return loc;
 }
 
-void TableReader::fail(std::string_view key, const std::string& what) const {
+void TomlKeys::fail(std::string_view key, const std::string& what) const {
   throw SceneError(location(&t_) + ": key '" + key_path(key) + "': " + what);
 }
 
-void TableReader::fail_at(const toml::node& n, std::string_view key, const std::string& what) const {
+void TomlKeys::fail_at(const toml::node& n, std::string_view key, const std::string& what) const {
   throw SceneError(location(&n) + ": key '" + key_path(key) + "': " + what);
 }
 
-const toml::node* TableReader::get(std::string_view key) {
+const toml::node* TomlKeys::get(std::string_view key) {
   asked_.emplace(key);
   return t_.get(key);
 }
 
-std::optional<double> TableReader::maybe_number(std::string_view key, Range r) {
+std::optional<double> TomlKeys::maybe_number(std::string_view key, Range r) {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
   if (!n->is_number()) fail_at(*n, key, "expected " + r.describe() + ", got " + describe_value(*n));
@@ -86,18 +61,9 @@ std::optional<double> TableReader::maybe_number(std::string_view key, Range r) {
   return v;
 }
 
-double TableReader::number(std::string_view key, double fallback, Range r) {
-  return maybe_number(key, r).value_or(fallback);
-}
-
-double TableReader::require_number(std::string_view key, Range r) {
-  if (auto v = maybe_number(key, r)) return *v;
-  fail(key, "missing required key (expected " + r.describe() + ")");
-}
-
-std::int64_t TableReader::integer(std::string_view key, std::int64_t fallback, std::int64_t lo, std::int64_t hi) {
+std::optional<std::int64_t> TomlKeys::maybe_integer(std::string_view key, std::int64_t lo, std::int64_t hi) {
   const toml::node* n = get(key);
-  if (!n) return fallback;
+  if (!n) return std::nullopt;
   const std::string want = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
   if (!n->is_integer()) fail_at(*n, key, "expected " + want + ", got " + describe_value(*n));
   const std::int64_t v = n->as_integer()->get();
@@ -105,24 +71,23 @@ std::int64_t TableReader::integer(std::string_view key, std::int64_t fallback, s
   return v;
 }
 
-bool TableReader::boolean(std::string_view key, bool fallback) {
+std::optional<bool> TomlKeys::maybe_boolean(std::string_view key) {
   const toml::node* n = get(key);
-  if (!n) return fallback;
+  if (!n) return std::nullopt;
   if (!n->is_boolean()) fail_at(*n, key, "expected true or false, got " + describe_value(*n));
   return n->as_boolean()->get();
 }
 
-std::string TableReader::string(std::string_view key, std::string fallback) {
+std::optional<std::string> TomlKeys::maybe_string(std::string_view key) {
   const toml::node* n = get(key);
-  if (!n) return fallback;
+  if (!n) return std::nullopt;
   if (!n->is_string()) fail_at(*n, key, "expected a string, got " + describe_value(*n));
   return n->as_string()->get();
 }
 
-std::string TableReader::choice(std::string_view key, std::string fallback,
-                                const std::vector<std::string_view>& options) {
+std::optional<std::string> TomlKeys::maybe_choice(std::string_view key, const std::vector<std::string_view>& options) {
   const toml::node* n = get(key);
-  if (!n) return fallback;
+  if (!n) return std::nullopt;
   const std::string want = one_of(options);
   if (!n->is_string()) fail_at(*n, key, "expected " + want + ", got " + describe_value(*n));
   const std::string v = n->as_string()->get();
@@ -131,15 +96,7 @@ std::string TableReader::choice(std::string_view key, std::string fallback,
   fail_at(*n, key, "expected " + want + ", got " + describe_value(*n));
 }
 
-std::string TableReader::require_choice(std::string_view key, const std::vector<std::string_view>& options) {
-  std::string v = choice(key, "", options);
-  if (v.empty()) {
-    fail(key, "missing required key (expected " + one_of(options) + ")");
-  }
-  return v;
-}
-
-std::optional<Vec3> TableReader::maybe_vec3(std::string_view key) {
+std::optional<Vec3> TomlKeys::maybe_vec3(std::string_view key) {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
   const toml::array* arr = n->as_array();
@@ -155,9 +112,7 @@ std::optional<Vec3> TableReader::maybe_vec3(std::string_view key) {
   return Vec3{c[0], c[1], c[2]};
 }
 
-Vec3 TableReader::vec3(std::string_view key, Vec3 fallback) { return maybe_vec3(key).value_or(fallback); }
-
-std::vector<std::array<std::uint32_t, 2>> TableReader::index_pairs(std::string_view key) {
+std::vector<std::array<std::uint32_t, 2>> TomlKeys::index_pairs(std::string_view key) {
   std::vector<std::array<std::uint32_t, 2>> out;
   const toml::node* n = get(key);
   if (!n) return out;
@@ -177,15 +132,33 @@ std::vector<std::array<std::uint32_t, 2>> TableReader::index_pairs(std::string_v
   return out;
 }
 
-std::optional<TableReader> TableReader::table(std::string_view key) {
+std::optional<std::vector<double>> TomlKeys::maybe_numbers(std::string_view key, Range r) {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
-  if (!n->is_table()) fail_at(*n, key, "expected a table, got " + describe_value(*n));
-  return TableReader(*n->as_table(), key_path(key), file_);
+  const toml::array* arr = n->as_array();
+  if (!arr) fail_at(*n, key, "expected an array of numbers, got " + describe_value(*n));
+  std::vector<double> out;
+  for (std::size_t k = 0; k < arr->size(); ++k) {
+    const toml::node& e = *arr->get(k);
+    const bool ok = e.is_number() && std::isfinite(e.value<double>().value()) && r.contains(e.value<double>().value());
+    if (!ok)
+      fail_at(e, key,
+              "expected an array of numbers, each " + r.describe() + "; element " + std::to_string(k) + " is " +
+                  describe_value(e));
+    out.push_back(e.value<double>().value());
+  }
+  return out;
 }
 
-std::vector<TableReader> TableReader::tables(std::string_view key) {
-  std::vector<TableReader> out;
+std::unique_ptr<Keys> TomlKeys::table(std::string_view key) {
+  const toml::node* n = get(key);
+  if (!n) return nullptr;
+  if (!n->is_table()) fail_at(*n, key, "expected a table, got " + describe_value(*n));
+  return std::make_unique<TomlKeys>(*n->as_table(), key_path(key), file_);
+}
+
+std::vector<std::unique_ptr<Keys>> TomlKeys::tables(std::string_view key) {
+  std::vector<std::unique_ptr<Keys>> out;
   const toml::node* n = get(key);
   if (!n) return out;
   const toml::array* arr = n->as_array();
@@ -193,12 +166,12 @@ std::vector<TableReader> TableReader::tables(std::string_view key) {
   for (std::size_t k = 0; k < arr->size(); ++k) {
     const toml::node& e = *arr->get(k);
     if (!e.is_table()) fail_at(e, key, "expected a table, got " + describe_value(e));
-    out.emplace_back(*e.as_table(), key_path(key) + "[" + std::to_string(k) + "]", file_);
+    out.push_back(std::make_unique<TomlKeys>(*e.as_table(), key_path(key) + "[" + std::to_string(k) + "]", file_));
   }
   return out;
 }
 
-void TableReader::finish() const {
+void TomlKeys::finish() {
   for (const auto& [k, v] : t_) {
     if (asked_.count(k.str())) continue;
     std::string known;

@@ -1,0 +1,46 @@
+// Self-gravity as a plug-in: the scene keys, and the solver they choose.
+#include "partix/forces/gravity.hpp"
+
+#include "partix/plugin/registry.hpp"
+
+namespace partix {
+
+std::unique_ptr<ForceKernel> make_gravity(const GravityDesc& d) {
+  if (d.solver == GravitySolver::Direct) return std::make_unique<DirectGravity>(d);
+  return std::make_unique<BarnesHutGravity>(d);
+}
+
+std::unique_ptr<ForceKernel> GravityDesc::build(BuildContext&) const { return make_gravity(*this); }
+
+}  // namespace partix
+
+PARTIX_PLUGIN(kernel_gravity) {
+  using namespace partix;
+  registry.kernels.add(
+      {.doc = {.name = "gravity",
+               .summary = "self-gravity: softened direct summation or a Barnes-Hut octree with quadrupoles",
+               .keys = {{"solver", "\"barnes-hut\"", "", "\"barnes-hut\" or \"direct\" (O(N^2), the reference)"},
+                        {"G", "1", "length^3/(mass time^2)", "gravitational constant, > 0"},
+                        {"softening", "0.01", "length", "Plummer softening eps, >= 0"},
+                        {"theta", "0.5", "", "opening angle, in (0, 1.15]"},
+                        {"leaf_size", "16", "", "most particles in a tree leaf, 1..1024"},
+                        {"group_size", "64", "", "most targets sharing one tree walk, 1..4096"},
+                        {"quadrupole", "true", "", "quadrupole moments (false: monopole only)"},
+                        {"precision", "\"double\"", "", "\"double\" or \"mixed\" (single-precision interactions)"}}},
+       .read = [](Keys& r, const SceneDesc&) -> ForceDesc {
+         GravityDesc d;
+         d.solver = r.choice("solver", "barnes-hut", {"barnes-hut", "direct"}) == "direct" ? GravitySolver::Direct
+                                                                                           : GravitySolver::BarnesHut;
+         d.G = r.number("G", d.G, kPositive);
+         d.softening = r.number("softening", d.softening, kNonNegative);
+         // Above ~1.15 an accepted cell could contain its target (l/theta +
+         // delta must exceed the cell's reach sqrt(3)/2 l + delta).
+         d.theta = r.number("theta", d.theta, Range{0.0, 1.15, false, false});
+         d.leaf_size = static_cast<int>(r.integer("leaf_size", d.leaf_size, 1, 1024));
+         d.group_size = static_cast<int>(r.integer("group_size", d.group_size, 1, 4096));
+         d.quadrupole = r.boolean("quadrupole", d.quadrupole);
+         d.precision = r.choice("precision", "double", {"double", "mixed"}) == "mixed" ? GravityPrecision::Mixed
+                                                                                       : GravityPrecision::Double;
+         return d;
+       }});
+}

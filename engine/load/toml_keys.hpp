@@ -1,0 +1,48 @@
+#pragma once
+// Keys over one TOML table: every error names file, line, column and the
+// full key path ("file:line:col: key 'a.b': what was expected").
+#include <toml++/toml.h>
+
+#include <set>
+#include <string>
+#include <string_view>
+
+#include "partix/plugin/keys.hpp"
+
+namespace partix::detail {
+
+class TomlKeys final : public Keys {
+ public:
+  TomlKeys(const toml::table& t, std::string path, std::string file);
+
+  std::optional<double> maybe_number(std::string_view key, Range r = kAny) override;
+  std::optional<std::int64_t> maybe_integer(std::string_view key, std::int64_t lo, std::int64_t hi) override;
+  std::optional<bool> maybe_boolean(std::string_view key) override;
+  std::optional<std::string> maybe_string(std::string_view key) override;
+  std::optional<std::string> maybe_choice(std::string_view key, const std::vector<std::string_view>& options) override;
+  std::optional<Vec3> maybe_vec3(std::string_view key) override;
+  std::optional<std::vector<double>> maybe_numbers(std::string_view key, Range r = kAny) override;
+  std::vector<std::array<std::uint32_t, 2>> index_pairs(std::string_view key) override;
+  std::unique_ptr<Keys> table(std::string_view key) override;
+  std::vector<std::unique_ptr<Keys>> tables(std::string_view key) override;
+  bool has(std::string_view key) const override { return t_.contains(key); }
+  void finish() override;
+  [[noreturn]] void fail(std::string_view key, const std::string& what) const override;
+  std::string key_path(std::string_view key) const override;
+
+ private:
+  [[noreturn]] void fail_at(const toml::node& n, std::string_view key, const std::string& what) const;
+  std::string location(const toml::node* n) const;
+  const toml::node* get(std::string_view key);
+
+  const toml::table& t_;
+  std::string path_;
+  std::string file_;
+  std::set<std::string, std::less<>> asked_;
+};
+
+// Applies "a.b.c=value" to the document: value parsed as TOML, or taken as a
+// string when it does not parse. Numeric segments index arrays of tables.
+void apply_override(toml::table& doc, const std::string& assignment);
+
+}  // namespace partix::detail
