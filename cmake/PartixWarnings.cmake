@@ -2,6 +2,12 @@
 # the library, the program, tests and benchmarks build the same way.
 add_library(partix_flags INTERFACE)
 target_compile_options(partix_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
+# GCC 12 at -O3 reports -Wrestrict inside libstdc++'s std::string
+# operator+ for a literal plus a temporary (GCC bug 105329, a false
+# positive fixed in GCC 13); the rest of -Wall stays on.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(partix_flags INTERFACE -Wno-restrict)
+endif()
 if(PARTIX_WERROR)
   target_compile_options(partix_flags INTERFACE -Werror)
 endif()

@@ -21,6 +21,8 @@ add_executable(partix_tests
   test_boids.cpp
   test_neighbors.cpp
   test_neighbors_system.cpp
+  test_plugins.cpp
+  test_rollback.cpp
 )
 target_link_libraries(partix_tests PRIVATE partix_scene GTest::gtest_main partix_flags)
 target_compile_definitions(partix_tests PRIVATE

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -30,31 +31,39 @@ double observed_order(const std::string& method) {
   return (m * sxy - sx * sy) / (m * sxx - sx * sx);
 }
 
-struct OrderCase {
-  const char* method;
-  double order;
-};
-
-void PrintTo(const OrderCase& c, std::ostream* os) { *os << c.method; }
-
-class ConvergenceOrder : public ::testing::TestWithParam<OrderCase> {};
-
-TEST_P(ConvergenceOrder, MatchesTheory) {
-  const OrderCase c = GetParam();
-  const double p = observed_order(c.method);
-  EXPECT_NEAR(p, c.order, 0.15) << c.method;
-  EXPECT_EQ(make_integrator(c.method)->order(), static_cast<int>(c.order));
+// Every registered method that takes the step it is given (fixed-step and
+// implicit), from the registry: a new method is measured without a line
+// here. Adaptive methods choose their own steps (test_adaptive.cpp).
+std::vector<std::string> fixed_step_methods() {
+  std::vector<std::string> out;
+  for (const IntegratorPlugin& p : registry().integrators.all())
+    if (p.family != IntegratorFamily::Adaptive) out.push_back(p.doc.name);
+  return out;
 }
 
-INSTANTIATE_TEST_SUITE_P(Integrators, ConvergenceOrder,
-                         ::testing::Values(OrderCase{"euler", 1}, OrderCase{"semi-implicit-euler", 1},
-                                           OrderCase{"midpoint", 2}, OrderCase{"rk4", 4}, OrderCase{"leapfrog", 2}),
+class ConvergenceOrder : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ConvergenceOrder, MatchesTheRegisteredOrder) {
+  const IntegratorPlugin* p = registry().integrators.find(GetParam());
+  ASSERT_NE(p, nullptr);
+  EXPECT_NEAR(observed_order(GetParam()), p->order, 0.15) << GetParam();
+  EXPECT_EQ(make_integrator(GetParam())->order(), p->order);
+}
+
+INSTANTIATE_TEST_SUITE_P(Registered, ConvergenceOrder, ::testing::ValuesIn(fixed_step_methods()),
                          [](const auto& param_info) {
-                           std::string n = param_info.param.method;
+                           std::string n = param_info.param;
                            for (char& ch : n)
                              if (ch == '-') ch = '_';
                            return n;
                          });
+
+TEST(Integrators, EveryFamilyIsRegistered) {
+  // The list above is not empty by accident: the built-ins are there.
+  const std::vector<std::string> m = fixed_step_methods();
+  for (const char* name : {"euler", "semi-implicit-euler", "midpoint", "rk4", "leapfrog", "yoshida4", "backward-euler"})
+    EXPECT_NE(std::find(m.begin(), m.end(), name), m.end()) << name;
+}
 
 TEST(Integrators, EveryNameIsConstructible) {
   for (std::string_view n : integrator_names()) {

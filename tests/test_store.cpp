@@ -1,10 +1,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <random>
 
 #include "partix/core/particle_store.hpp"
+#include "partix/system.hpp"
 
 namespace partix {
 namespace {
@@ -94,6 +96,59 @@ TEST(Store, PermuteMovesEveryAttributeWithItsId) {
   expect_consistent(s);
   EXPECT_EQ(s.find(perm[17]), 17u);
   EXPECT_EQ(s.find(999999), s.size());
+}
+
+}  // namespace
+}  // namespace partix
+
+namespace partix {
+namespace {
+
+TEST(Store, AppendFromArraysAndViews) {
+  ParticleStore s;
+  s.allocate(Attr::Mass);
+  const std::vector<double> x{1, 2, 3}, y{4, 5, 6}, z{7, 8, 9}, vx{0.5, 0, 0}, m{1, 2, 3};
+  const std::size_t first = s.append({.x = x, .y = y, .z = z, .vx = vx, .mass = m});
+  EXPECT_EQ(first, 0u);
+  ASSERT_EQ(s.size(), 3u);
+  const AttrView<double> p = s.positions();
+  EXPECT_EQ(p(2, 1), 6.0);
+  EXPECT_EQ(p.component(2)[0], 7.0);
+  EXPECT_EQ(s.velocities()(0, 0), 0.5);
+  EXPECT_EQ(s.velocities()(0, 1), 0.0);  // not given: zero
+  EXPECT_EQ(s.view<double>(Attr::Mass)(1), 2.0);
+  EXPECT_EQ(s.view<std::uint64_t>(Attr::Id)(2), 2u);
+  // Writes through a view land in the store.
+  s.positions()(0, 0) = -1.0;
+  EXPECT_EQ(s.component(Attr::Position, 0)[0], -1.0);
+  // A stale view is detectable.
+  const std::uint64_t v = p.version();
+  s.add(1);
+  EXPECT_NE(s.layout_version(), v);
+}
+
+TEST(Store, AppendRefusesBadArraysAndChangesNothing) {
+  ParticleStore s;
+  const std::vector<double> a{1, 2}, b{1}, bad{1, std::nan("")};
+  EXPECT_THROW(s.append({.x = a, .y = a, .z = b}), std::invalid_argument);
+  EXPECT_THROW(s.append({.x = a, .y = a, .z = bad}), std::invalid_argument);
+  EXPECT_THROW(s.append({.x = a, .y = a, .z = a, .mass = a}), std::invalid_argument);  // no mass array
+  EXPECT_THROW(s.view<double>(Attr::Radius), std::invalid_argument);
+  EXPECT_THROW(s.view<double>(Attr::Id), std::invalid_argument);
+  EXPECT_EQ(s.size(), 0u);
+  EXPECT_EQ(s.next_id(), 0u);
+}
+
+TEST(Store, SystemAddParticlesRunsThem) {
+  SystemDesc d;
+  d.integrator = "leapfrog";
+  d.dt = 0.1;
+  System sys(d);
+  const std::vector<double> x{0, 1}, zero{0, 0}, vx{1, -1};
+  sys.add_particles({.x = x, .y = zero, .z = zero, .vx = vx});
+  sys.step();
+  EXPECT_DOUBLE_EQ(sys.store().positions()(0, 0), 0.1);
+  EXPECT_DOUBLE_EQ(sys.store().positions()(1, 0), 0.9);
 }
 
 }  // namespace

@@ -12,11 +12,9 @@ class Box final : public Collider {
   explicit Box(const BoxDesc& d) : d_(d) {}
   std::string_view name() const override { return BoxDesc::kType; }
   std::string describe() const override {
-    auto v = [](const Vec3& a) {
-      return "(" + format_number(a.x) + ", " + format_number(a.y) + ", " + format_number(a.z) + ")";
-    };
-    return std::string("box ") + (d_.inside ? "container " : "obstacle ") + v(d_.min) + " to " + v(d_.max) +
-           ", restitution " + format_number(d_.restitution) + ", friction " + format_number(d_.friction);
+    return std::string("box ") + (d_.inside ? "container " : "obstacle ") + format_vec3(d_.min) + " to " +
+           format_vec3(d_.max) + ", restitution " + format_number(d_.restitution) + ", friction " +
+           format_number(d_.friction);
   }
   bool resolve(ColliderParticle& p) const override { return d_.inside ? keep_inside(p) : push_out(p); }
 

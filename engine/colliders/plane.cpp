@@ -13,10 +13,8 @@ class Plane final : public Collider {
   }
   std::string_view name() const override { return PlaneDesc::kType; }
   std::string describe() const override {
-    return "plane through (" + format_number(d_.point.x) + ", " + format_number(d_.point.y) + ", " +
-           format_number(d_.point.z) + "), normal (" + format_number(n_[0]) + ", " + format_number(n_[1]) + ", " +
-           format_number(n_[2]) + "), restitution " + format_number(d_.restitution) + ", friction " +
-           format_number(d_.friction);
+    return std::string("plane through ") + format_vec3(d_.point) + ", normal " + format_vec3({n_[0], n_[1], n_[2]}) +
+           ", restitution " + format_number(d_.restitution) + ", friction " + format_number(d_.friction);
   }
   bool resolve(ColliderParticle& p) const override {
     const double dist =

@@ -1,6 +1,7 @@
 #include "partix/core/particle_store.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
@@ -80,6 +81,7 @@ void ParticleStore::grow_to(std::size_t capacity) {
     column(a) = std::move(out);
   }
   stride_ = new_stride;
+  ++layout_version_;
   for (AlignedBuffer& b : scratch_) b.reset(0);  // sized for the old stride
   for (AlignedBuffer& b : back_) b.reset(0);     // contents are never state: reallocated on use
 }
@@ -96,6 +98,7 @@ std::size_t ParticleStore::add(std::size_t count) {
   });
   next_id_ += count;
   size_ += count;
+  ++layout_version_;
   return first;
 }
 
@@ -126,6 +129,7 @@ std::size_t ParticleStore::compact(std::span<const std::uint8_t> keep) {
     });
   }
   size_ = kept;
+  ++layout_version_;
   return n - kept;
 }
 
@@ -138,6 +142,7 @@ void ParticleStore::permute(std::span<const std::uint32_t> perm) {
       });
     });
   }
+  ++layout_version_;
 }
 
 std::size_t ParticleStore::find(std::uint64_t id) const {
@@ -155,6 +160,60 @@ std::size_t ParticleStore::bytes_per_particle() const {
 
 namespace partix {
 
+std::size_t ParticleStore::append(const ParticleArrays& a) {
+  const std::size_t n = a.size();
+  auto fail = [](const std::string& what) { throw std::invalid_argument("ParticleStore::append: " + what); };
+  auto check = [&](std::span<const double> s, const char* name, bool optional) {
+    if (s.empty() && optional) return;
+    if (s.size() != n)
+      fail(std::string(name) + " has " + std::to_string(s.size()) + " values, x has " + std::to_string(n));
+    for (std::size_t i = 0; i < n; ++i)
+      if (!std::isfinite(s[i])) fail(std::string(name) + "[" + std::to_string(i) + "] is not finite");
+  };
+  check(a.y, "y", false), check(a.z, "z", false), check(a.x, "x", false);
+  check(a.vx, "vx", true), check(a.vy, "vy", true), check(a.vz, "vz", true);
+  check(a.mass, "mass", true), check(a.radius, "radius", true);
+  if (!a.pinned.empty() && a.pinned.size() != n) fail("pinned has " + std::to_string(a.pinned.size()) + " values");
+  auto need = [&](bool given, Attr at) {
+    if (given && !has(at))
+      fail("the store has no '" + std::string(attr_info(at).name) + "' attribute (allocate it first)");
+  };
+  need(!a.mass.empty(), Attr::Mass), need(!a.radius.empty(), Attr::Radius), need(!a.pinned.empty(), Attr::Pinned);
+  for (const auto& [at, s] : a.scalars) {
+    need(true, at);
+    if (attr_info(at).components != 1 || attr_info(at).type != AttrType::F64)
+      fail("'" + std::string(attr_info(at).name) + "' is not a 1-component f64 attribute");
+    check(s, std::string(attr_info(at).name).c_str(), false);
+  }
+  for (std::size_t i = 0; i < a.mass.size(); ++i)
+    if (!(a.mass[i] >= 0.0)) fail("mass[" + std::to_string(i) + "] is negative");
+  const std::size_t first = add(n);
+  auto copy = [&](std::span<const double> s, double* dst) {
+    if (!s.empty()) std::copy(s.begin(), s.end(), dst + first);
+  };
+  copy(a.x, component(Attr::Position, 0)), copy(a.y, component(Attr::Position, 1));
+  copy(a.z, component(Attr::Position, 2));
+  copy(a.vx, component(Attr::Velocity, 0)), copy(a.vy, component(Attr::Velocity, 1));
+  copy(a.vz, component(Attr::Velocity, 2));
+  if (has(Attr::Mass)) {
+    if (a.mass.empty())
+      std::fill_n(scalar(Attr::Mass) + first, n, uniform_mass_);
+    else
+      copy(a.mass, scalar(Attr::Mass));
+  }
+  copy(a.radius, has(Attr::Radius) ? scalar(Attr::Radius) : nullptr);
+  if (!a.pinned.empty()) std::copy(a.pinned.begin(), a.pinned.end(), flags(Attr::Pinned) + first);
+  for (const auto& [at, s] : a.scalars) copy(s, scalar(at));
+  return first;
+}
+
+void ParticleStore::rewind_ids(std::uint64_t next) {
+  const std::uint64_t* p = ids();
+  for (std::size_t i = 0; i < size_; ++i)
+    if (p[i] >= next) throw std::invalid_argument("ParticleStore::rewind_ids: a particle still holds a taken-back id");
+  next_id_ = std::min(next_id_, next);
+}
+
 double* ParticleStore::back(Attr a) {
   const int k = back_slot(a);
   if (back_[k].bytes() != column(a).bytes()) back_[k].reset(column(a).bytes());
@@ -166,6 +225,17 @@ void ParticleStore::swap_back(Attr a) {
   if (back_[k].bytes() != column(a).bytes())
     throw std::logic_error("ParticleStore::swap_back: no back buffer of the current size");
   swap(column(a), back_[k]);
+  ++layout_version_;
+}
+
+void ParticleStore::check_view(Attr a, std::size_t element_bytes, bool floating) const {
+  if (!has(a))
+    throw std::invalid_argument("ParticleStore::view: the store has no '" + std::string(attr_info(a).name) +
+                                "' attribute");
+  const AttrInfo& info = attr_info(a);
+  const bool ok =
+      static_cast<std::size_t>(info.bytes_per_component()) == element_bytes && (info.type == AttrType::F64) == floating;
+  if (!ok) throw std::invalid_argument("ParticleStore::view: wrong element type for '" + std::string(info.name) + "'");
 }
 
 int ParticleStore::back_slot(Attr a) {

@@ -86,6 +86,24 @@ std::string_view EmbeddedRk::name() const { return tab_.name; }
 std::string_view EmbeddedRk::doc() const { return tab_.doc; }
 int EmbeddedRk::order() const { return tab_.order; }
 
+std::vector<double> EmbeddedRk::state() const {
+  std::vector<double> s;
+  ctl_->save(s);
+  return s;
+}
+
+void EmbeddedRk::set_state(std::span<const double> s) { ctl_->load(s); }
+
+std::vector<double> StepDoubling::state() const {
+  std::vector<double> s;
+  ctl_->save(s);
+  const std::vector<double> b = base_->state();
+  s.insert(s.end(), b.begin(), b.end());
+  return s;
+}
+
+void StepDoubling::set_state(std::span<const double> s) { base_->set_state(ctl_->load(s)); }
+
 double EmbeddedRk::attempt(const PhaseSpace& s, Derivatives& d, double t, double h) {
   // Workspace: stage velocities V_k and accelerations A_k for k >= 1 (stage
   // 0 is the state itself), the stage position X (its last value is the new

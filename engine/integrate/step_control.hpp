@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <span>
+#include <vector>
 
 #include "partix/core/error.hpp"
 #include "partix/integrate/options.hpp"
@@ -69,6 +71,16 @@ class Controller {
     after_reject_ = true;
     if (!(err < 1e300)) return d_.factor_min;  // NaN / overflow: shrink hard
     return std::clamp(d_.safety * std::pow(err, -1.0 / k_), d_.factor_min, 1.0);
+  }
+  // History between steps: (err_prev, after_reject).
+  void save(std::vector<double>& out) const {
+    out.push_back(err_prev_);
+    out.push_back(after_reject_ ? 1.0 : 0.0);
+  }
+  std::span<const double> load(std::span<const double> in) {
+    err_prev_ = in[0];
+    after_reject_ = in[1] != 0.0;
+    return in.subspan(2);
   }
   // Clamps a proposed step to dt_max.
   double limit(double h) const { return d_.dt_max > 0.0 ? std::min(h, d_.dt_max) : h; }

@@ -73,7 +73,7 @@ void write_snapshot_csv(const System& sys, const std::string& path) {
   std::string buf = "id";
   for (Attr a : attrs) {
     const AttrInfo& info = attr_info(a);
-    for (int c = 0; c < info.components; ++c) buf += "," + std::string(info.columns[static_cast<std::size_t>(c)]);
+    for (int c = 0; c < info.components; ++c) (buf += ',') += info.columns[static_cast<std::size_t>(c)];
   }
   buf += '\n';
   bool ok = true;

@@ -35,6 +35,13 @@ void System::add_kernel(std::unique_ptr<ForceKernel> k) {
   octree_planned_ = false;
 }
 
+std::size_t System::add_particles(const ParticleArrays& a) {
+  const std::size_t first = store_.append(a);
+  a_valid_ = false;
+  if (neighbors_) neighbors_->update(positions(), true);
+  return first;
+}
+
 void System::add_emitter(const EmitterDesc& e) {
   store_.allocate(Attr::Age);
   store_.allocate(Attr::Lifetime);
@@ -56,10 +63,11 @@ struct System::SavePoint {
   std::uint64_t next_id;
   double dt;
   std::vector<double> carries;
+  std::vector<double> integrator;
 };
 
 System::SavePoint System::save_point() const {
-  SavePoint p{store_.size(), store_.next_id(), desc_.dt, {}};
+  SavePoint p{store_.size(), store_.next_id(), desc_.dt, {}, integrator_->state()};
   for (const Emitter& e : emitters_) p.carries.push_back(e.carry());
   return p;
 }
@@ -67,6 +75,7 @@ System::SavePoint System::save_point() const {
 void System::roll_back(const SavePoint& p) {
   a_valid_ = false;
   desc_.dt = p.dt;
+  integrator_->set_state(p.integrator);
   for (std::size_t k = 0; k < emitters_.size(); ++k) emitters_[k].set_carry(p.carries[k]);
   if (store_.next_id() == p.next_id) return;
   // Particles emitted in the failed step go again (ids are never reused).
@@ -78,6 +87,10 @@ void System::roll_back(const SavePoint& p) {
   for (std::uint32_t i = 0; i < n; ++i)
     if (keep[i]) old_index.push_back(i);
   store_.compact(keep);
+  emitted_ -= n - old_index.size();
+  // Never observed, so the same ids go to the particles emitted on retry,
+  // which then match a run that never failed.
+  store_.rewind_ids(p.next_id);
   for (auto& k : kernels_) k->on_reindex(old_index, n);
   if (neighbors_) neighbors_->update(positions(), true);
 }

@@ -22,6 +22,8 @@ int main() {
   const partix::Diagnostics d = sys->diagnostics();
   std::printf("rope: t = %.3f, n = %zu, energy %.6f -> %.6f (damped springs dissipate)\n", d.time, d.n, e0, d.energy());
   // The rope fell: its free end is below the pin, and energy did not grow.
-  const double z_end = sys->store().component(partix::Attr::Position, 2)[sys->store().size() - 1];
+  // A view reads the store without knowing its layout.
+  const auto x = sys->store().positions();
+  const double z_end = x(x.size() - 1, 2);
   return (z_end < -0.5 && d.energy() <= e0 && std::isfinite(d.energy())) ? 0 : 1;
 }

@@ -70,6 +70,12 @@ class System final : public Derivatives {
   ParticleStore& store() { return store_; }
   const ParticleStore& store() const { return store_; }
 
+  // Appends particles from the host's arrays (ParticleStore::append) and
+  // marks accelerations and neighbour structures stale; returns the index
+  // of the first. Allocate attributes the arrays fill beforehand
+  // (SystemDesc::attributes or store().allocate()).
+  std::size_t add_particles(const ParticleArrays& a);
+
   // Set-up. Each addition allocates the attributes it declares.
   void add_kernel(std::unique_ptr<ForceKernel> k);
   void add_collider(std::unique_ptr<Collider> c) { colliders_.push_back(std::move(c)); }

@@ -12,10 +12,13 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "partix/core/aligned_buffer.hpp"
+#include "partix/core/attr_view.hpp"
 #include "partix/core/attributes.hpp"
+#include "partix/core/particle_arrays.hpp"
 
 namespace partix {
 
@@ -52,9 +55,35 @@ class ParticleStore {
   const std::uint8_t* flags(Attr a) const { return reinterpret_cast<const std::uint8_t*>(column(a).data()); }
   const std::uint64_t* ids() const { return reinterpret_cast<const std::uint64_t*>(column(Attr::Id).data()); }
 
+  // Typed views (core/attr_view.hpp): T is double for f64 attributes,
+  // std::uint64_t for the id, std::uint8_t for flags. Throws
+  // std::invalid_argument for an attribute the store lacks or a wrong T.
+  template <class T>
+  AttrView<T> view(Attr a) {
+    check_view(a, sizeof(T), std::is_floating_point_v<T>);
+    return {reinterpret_cast<T*>(column(a).data()), stride_, size_, attr_info(a).components, layout_version_};
+  }
+  template <class T>
+  AttrView<const T> view(Attr a) const {
+    check_view(a, sizeof(T), std::is_floating_point_v<T>);
+    return {reinterpret_cast<const T*>(column(a).data()), stride_, size_, attr_info(a).components, layout_version_};
+  }
+  AttrView<double> positions() { return view<double>(Attr::Position); }
+  AttrView<double> velocities() { return view<double>(Attr::Velocity); }
+  AttrView<const double> positions() const { return view<double>(Attr::Position); }
+  AttrView<const double> velocities() const { return view<double>(Attr::Velocity); }
+  // Changes whenever a view's pointers or indices would go stale: growth,
+  // removal, reordering, a committed step's block swap.
+  std::uint64_t layout_version() const { return layout_version_; }
+
   // Appends `count` zero-filled particles with fresh ids (in increasing
   // order) and returns the index of the first. Ids are never reused.
   std::size_t add(std::size_t count);
+  // Appends the host's arrays (core/particle_arrays.hpp) with fresh ids;
+  // returns the index of the first. Throws std::invalid_argument, before
+  // changing anything, for spans of different lengths, a non-finite value,
+  // or an attribute the store lacks.
+  std::size_t append(const ParticleArrays& a);
   // Keeps particle i where keep[i] != 0, preserving order. Parallel.
   // Returns the number removed.
   std::size_t compact(std::span<const std::uint8_t> keep);
@@ -77,6 +106,10 @@ class ParticleStore {
   // back buffers not included).
   std::size_t bytes_per_particle() const;
   std::uint64_t next_id() const { return next_id_; }
+  // Takes back ids from `next` on, after the particles that held them were
+  // removed unobserved (a failed step's emission). Throws
+  // std::invalid_argument when a particle still holds one.
+  void rewind_ids(std::uint64_t next);
 
  private:
   AlignedBuffer& column(Attr a) { return columns_[static_cast<int>(a)]; }
@@ -85,6 +118,7 @@ class ParticleStore {
   std::size_t column_bytes(Attr a, std::size_t stride) const;
 
   static int back_slot(Attr a);
+  void check_view(Attr a, std::size_t element_bytes, bool floating) const;
 
   std::array<AlignedBuffer, kMaxAttrs> columns_;
   std::array<AlignedBuffer, 2> back_;     // position, velocity
@@ -94,6 +128,7 @@ class ParticleStore {
   std::size_t stride_ = 0;
   double uniform_mass_ = 1.0;
   std::uint64_t next_id_ = 0;
+  std::uint64_t layout_version_ = 0;
 };
 
 }  // namespace partix

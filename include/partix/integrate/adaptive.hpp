@@ -28,6 +28,8 @@ class EmbeddedRk final : public Integrator {
   int order() const override;
   StepResult step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) override;
   StepCounters counters() const override { return counters_; }
+  std::vector<double> state() const override;
+  void set_state(std::span<const double> s) override;
 
  private:
   EmbeddedRk(const detail::Tableau& tab, const AdaptiveDesc& d);
@@ -54,6 +56,8 @@ class StepDoubling final : public Integrator {
   StepResult step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) override;
   bool needs_jacobian() const override { return base_->needs_jacobian(); }
   StepCounters counters() const override;
+  std::vector<double> state() const override;
+  void set_state(std::span<const double> s) override;
 
  private:
   AdaptiveDesc desc_;

@@ -90,6 +90,11 @@ class Integrator {
   // Steps rejected and solver iterations so far (the system counts accepted
   // steps and evaluations itself).
   virtual StepCounters counters() const { return {}; }
+  // The method's own state between steps (a step controller's history), so
+  // a failed step can be undone and a checkpoint resumed exactly; empty for
+  // methods that keep none.
+  virtual std::vector<double> state() const { return {}; }
+  virtual void set_state(std::span<const double> /*state*/) {}
 };
 
 struct IntegratorOptions;

@@ -62,6 +62,8 @@ class Keys {
   [[noreturn]] virtual void fail(std::string_view key, const std::string& what) const = 0;
   // "forces[2].theta".
   virtual std::string key_path(std::string_view key) const = 0;
+  // fail(), guaranteed not to return whatever the implementation.
+  [[noreturn]] void reject(std::string_view key, const std::string& what) const;
 
   double number(std::string_view key, double fallback, Range r = kAny) {
     return maybe_number(key, r).value_or(fallback);
@@ -88,5 +90,7 @@ class Keys {
 std::string one_of(const std::vector<std::string_view>& options);
 // Shortest text that reads back as the same double (1.15, not 1.1499...).
 std::string format_number(double v);
+// "(x, y, z)" with format_number components.
+std::string format_vec3(const Vec3& v);
 
 }  // namespace partix
