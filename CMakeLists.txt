@@ -44,4 +44,17 @@ if(PARTIX_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
+# The API reference: cmake --build build --target docs (Doxygen, warnings
+# are errors; the test suite builds it when doxygen is installed).
+find_package(Doxygen QUIET)
+if(DOXYGEN_FOUND)
+  configure_file(${PROJECT_SOURCE_DIR}/docs/Doxyfile.in ${PROJECT_BINARY_DIR}/Doxyfile @ONLY)
+  add_custom_target(docs
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/docs
+    COMMAND ${DOXYGEN_EXECUTABLE} ${PROJECT_BINARY_DIR}/Doxyfile
+    WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
+    COMMENT "API reference (Doxygen) into ${PROJECT_BINARY_DIR}/docs/html"
+    VERBATIM)
+endif()
+
 include(PartixInstall)

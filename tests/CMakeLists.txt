@@ -45,3 +45,9 @@ if(NOT PARTIX_SANITIZE)
             ${PROJECT_BINARY_DIR}/embed-staging)
   set_tests_properties(embed.find_package PROPERTIES LABELS embed TIMEOUT 600)
 endif()
+
+# The API reference builds without a single Doxygen warning.
+if(DOXYGEN_FOUND)
+  add_test(NAME docs.doxygen COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target docs)
+  set_tests_properties(docs.doxygen PROPERTIES LABELS docs TIMEOUT 300)
+endif()

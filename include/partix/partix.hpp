@@ -1,7 +1,8 @@
 #pragma once
-// Everything a host application needs to build and run a scene in C++
-// (library partix::partix: no files, no TOML). Scene files and outputs are
-// partix/partix_scene.hpp (library partix::scene).
+/// \file
+/// Everything a host application needs to build and run a scene in C++
+/// (library partix::partix: no files, no TOML). Scene files and outputs are
+/// partix/partix_scene.hpp (library partix::scene).
 #include "partix/colliders/box.hpp"
 #include "partix/colliders/plane.hpp"
 #include "partix/core/error.hpp"

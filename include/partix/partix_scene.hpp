@@ -1,5 +1,6 @@
 #pragma once
-// Scene files and outputs (library partix::scene, on top of partix::partix).
+/// \file
+/// Scene files and outputs (library partix::scene, on top of partix::partix).
 #include "partix/io/csv.hpp"
 #include "partix/partix.hpp"
 #include "partix/scene/loader.hpp"

@@ -1,6 +1,7 @@
 #pragma once
-// System: the particle store plus force kernels, colliders, emitters and an
-// integrator; step() is the particle-system loop of ARCHITECTURE.md.
+/// \file
+/// System: the particle store plus force kernels, colliders, emitters and an
+/// integrator; step() is the particle-system loop of ARCHITECTURE.md.
 #include <oneapi/tbb/task_arena.h>
 
 #include <array>
@@ -28,23 +29,23 @@ class Octree;
 namespace partix {
 
 struct CullDesc {
-  std::optional<Vec3> bounds_min{};  // particles leaving [min, max] are removed
+  std::optional<Vec3> bounds_min{};  ///< particles leaving [min, max] are removed
   std::optional<Vec3> bounds_max{};
 };
 
 struct SystemDesc {
-  double dt = 1e-3;                        // time step
-  std::string integrator = "leapfrog";     // see integrator_names()
-  IntegratorOptions integrator_options{};  // tolerances and controller (adaptive), Newton and CG (implicit)
-  std::uint64_t seed = 1;                  // seeds emitters
-  double uniform_mass = 1.0;               // mass of every particle without a Mass attribute
-  AttrSet attributes;                      // attributes to allocate beyond what kernels declare
+  double dt = 1e-3;                        ///< time step
+  std::string integrator = "leapfrog";     ///< see integrator_names()
+  IntegratorOptions integrator_options{};  ///< tolerances and controller (adaptive), Newton and CG (implicit)
+  std::uint64_t seed = 1;                  ///< seeds emitters
+  double uniform_mass = 1.0;               ///< mass of every particle without a Mass attribute
+  AttrSet attributes;                      ///< attributes to allocate beyond what kernels declare
   CullDesc cull;
-  int threads = 0;           // 0: the caller's arena (or TBB's default)
-  NeighborDesc neighbors{};  // structure, reordering and skin of neighbour search
-  // Keep the last good state when a step fails: the integrator writes the
-  // new positions and velocities into spare blocks (48 B/particle, no extra
-  // pass) that are swapped in once the step passed its checks.
+  int threads = 0;           ///< 0: the caller's arena (or TBB's default)
+  NeighborDesc neighbors{};  ///< structure, reordering and skin of neighbour search
+  /// Keep the last good state when a step fails: the integrator writes the
+  /// new positions and velocities into spare blocks (48 B/particle, no extra
+  /// pass) that are swapped in once the step passed its checks.
   bool rollback = true;
 };
 
@@ -57,7 +58,7 @@ struct Diagnostics {
   double energy() const { return kinetic + potential; }
   Vec3 momentum{};
   Vec3 angular_momentum{};
-  std::vector<std::pair<std::string, double>> extra{};  // kernels' measures (flock order parameters, ...)
+  std::vector<std::pair<std::string, double>> extra{};  ///< kernels' measures (flock order parameters, ...)
 };
 
 class System final : public Derivatives {
@@ -70,43 +71,43 @@ class System final : public Derivatives {
   ParticleStore& store() { return store_; }
   const ParticleStore& store() const { return store_; }
 
-  // Appends particles from the host's arrays (ParticleStore::append) and
-  // marks accelerations and neighbour structures stale; returns the index
-  // of the first. Allocate attributes the arrays fill beforehand
-  // (SystemDesc::attributes or store().allocate()).
+  /// Appends particles from the host's arrays (ParticleStore::append) and
+  /// marks accelerations and neighbour structures stale; returns the index
+  /// of the first. Allocate attributes the arrays fill beforehand
+  /// (SystemDesc::attributes or store().allocate()).
   std::size_t add_particles(const ParticleArrays& a);
 
-  // Set-up. Each addition allocates the attributes it declares.
+  /// Set-up. Each addition allocates the attributes it declares.
   void add_kernel(std::unique_ptr<ForceKernel> k);
   void add_collider(std::unique_ptr<Collider> c) { colliders_.push_back(std::move(c)); }
   void add_emitter(const EmitterDesc& e);
-  // Called in the observe phase after every step (and by observe_now()).
+  /// Called in the observe phase after every step (and by observe_now()).
   void add_observer(std::function<void(System&)> f) { observers_.push_back(std::move(f)); }
-  // Runs every step inside the host's arena, so the host owns the threads.
+  /// Runs every step inside the host's arena, so the host owns the threads.
   void set_arena(oneapi::tbb::task_arena* arena) { host_arena_ = arena; }
 
-  // One step of dt: emit, rebuild, integrate, collide, cull, observe.
-  // Either commits a state that passed its checks, or throws
-  // NonFiniteError / SolverError and leaves the last good state in place
-  // (particles, attributes, time, step count, dt, emitters' carries), so a
-  // host may retry with a smaller dt. With desc().rollback off, a failed
-  // step leaves the state as the failure found it (the message says so).
-  // Exceptions of observers (outputs) pass through after the commit.
+  /// One step of dt: emit, rebuild, integrate, collide, cull, observe.
+  /// Either commits a state that passed its checks, or throws
+  /// NonFiniteError / SolverError and leaves the last good state in place
+  /// (particles, attributes, time, step count, dt, emitters' carries), so a
+  /// host may retry with a smaller dt. With desc().rollback off, a failed
+  /// step leaves the state as the failure found it (the message says so).
+  /// Exceptions of observers (outputs) pass through after the commit.
   void step();
-  // Runs the observers on the current state (the initial state, typically).
+  /// Runs the observers on the current state (the initial state, typically).
   void observe_now();
-  // Makes the acceleration attribute match the current state (snapshots).
+  /// Makes the acceleration attribute match the current state (snapshots).
   void ensure_accelerations();
-  // Derivatives: zero, sum of kernels, pinned particles held.
+  /// Derivatives: zero, sum of kernels, pinned particles held.
   void accelerations(const double* x, const double* v, double t, double* a) override;
-  // Derivatives for implicit methods: the kernels' Jacobians, masses, and
-  // pinned particles as constraints.
+  /// Derivatives for implicit methods: the kernels' Jacobians, masses, and
+  /// pinned particles as constraints.
   void jacobian_product(const double* x, const double* v, double t, const double* ux, const double* uv,
                         double* out) override;
   std::string_view missing_jacobian() const override;
   void masses(double* m) const override;
   void filter_constrained(double* u) const override;
-  // Accepted and rejected steps, derivative evaluations, solver iterations.
+  /// Accepted and rejected steps, derivative evaluations, solver iterations.
   StepCounters counters() const;
 
   Diagnostics diagnostics() const;
@@ -121,19 +122,19 @@ class System final : public Derivatives {
   std::span<const std::unique_ptr<Collider>> colliders() const { return colliders_; }
   std::size_t emitter_count() const { return emitters_.size(); }
   const Profile& profile() const { return profile_; }
-  // Phase and kernel timing (on by default; see Profile::set_enabled).
+  /// Phase and kernel timing (on by default; see Profile::set_enabled).
   void set_profiling(bool on) { profile_.set_enabled(on); }
   const SystemDesc& desc() const { return desc_; }
-  // Plans and builds neighbour search for the kernels added so far (the
-  // rebuild phase does this by itself); null when no kernel needs it.
-  // Throws std::invalid_argument when the scene's choice cannot serve them.
+  /// Plans and builds neighbour search for the kernels added so far (the
+  /// rebuild phase does this by itself); null when no kernel needs it.
+  /// Throws std::invalid_argument when the scene's choice cannot serve them.
   const Neighbors* prepare_neighbors();
   const Neighbors* neighbors() const { return neighbors_.get(); }
-  // The Barnes-Hut octree of the last evaluation; null when no kernel asks.
+  /// The Barnes-Hut octree of the last evaluation; null when no kernel asks.
   const Octree* octree() const { return octree_.get(); }
-  // One line per spatial structure the kernels asked for (`partix info`).
+  /// One line per spatial structure the kernels asked for (`partix info`).
   std::vector<std::string> describe_spatial() const;
-  // Bytes per particle held by spatial structures (neighbour search, octree).
+  /// Bytes per particle held by spatial structures (neighbour search, octree).
   double spatial_bytes_per_particle() const;
 
  private:
@@ -166,10 +167,10 @@ class System final : public Derivatives {
   std::unique_ptr<Integrator> integrator_;
   std::unique_ptr<oneapi::tbb::task_arena> own_arena_;
   oneapi::tbb::task_arena* host_arena_ = nullptr;
-  mutable Profile profile_;  // timing is not state: const evaluations record too
+  mutable Profile profile_;  ///< timing is not state: const evaluations record too
   double time_ = 0.0;
-  double time_comp_ = 0.0;  // compensation term of the running time sum
-  double last_dt_ = 0.0;    // the step the integrator last took
+  double time_comp_ = 0.0;  ///< compensation term of the running time sum
+  double last_dt_ = 0.0;    ///< the step the integrator last took
   std::int64_t step_ = 0;
   bool a_valid_ = false;
   std::int64_t evaluations_ = 0;
@@ -178,15 +179,15 @@ class System final : public Derivatives {
   std::uint64_t culled_ = 0;
   std::unique_ptr<Neighbors> neighbors_;
   bool neighbors_planned_ = false;
-  // The octree and the kernels' potential caches are rebuilt from whatever
-  // state is evaluated (mutable: diagnostics() of a const system may need
-  // a tree of the current state).
+  /// The octree and the kernels' potential caches are rebuilt from whatever
+  /// state is evaluated (mutable: diagnostics() of a const system may need
+  /// a tree of the current state).
   OctreeNeeds octree_needs_{};
   bool octree_planned_ = false;
   mutable std::unique_ptr<Octree> octree_;
-  mutable std::uint64_t octree_epoch_ = 0;  // builds so far
+  mutable std::uint64_t octree_epoch_ = 0;  ///< builds so far
   mutable std::vector<std::vector<double>> potential_cache_;
-  mutable std::vector<std::uint64_t> potential_epoch_;  // octree build each cache belongs to (0: none)
+  mutable std::vector<std::uint64_t> potential_epoch_;  ///< octree build each cache belongs to (0: none)
 };
 
 }  // namespace partix

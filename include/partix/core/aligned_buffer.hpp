@@ -1,6 +1,7 @@
 #pragma once
-// Cache-line aligned, zero-initialised storage for one SoA column. Alignment
-// to 64 bytes lets AVX-512 loads start every component array on a line.
+/// \file
+/// Cache-line aligned, zero-initialised storage for one SoA column. Alignment
+/// to 64 bytes lets AVX-512 loads start every component array on a line.
 #include <cstddef>
 #include <cstdlib>
 #include <cstring>
@@ -26,7 +27,7 @@ class AlignedBuffer {
   }
   ~AlignedBuffer() { std::free(data_); }
 
-  // Drops the old contents and gives `bytes` zeroed bytes.
+  /// Drops the old contents and gives `bytes` zeroed bytes.
   void reset(std::size_t bytes) {
     std::free(data_);
     data_ = nullptr;

@@ -1,11 +1,12 @@
 #pragma once
-// AttrView: typed access to one attribute of a ParticleStore without
-// knowing its layout. view(i, c) is component c of particle i; each
-// component is also one contiguous span (the store is a structure of
-// arrays). A view holds raw pointers: it is valid until the store next
-// adds, removes or reorders particles, or a step commits (the position and
-// velocity blocks are swapped then); ParticleStore::layout_version() tells
-// a holder whether that happened.
+/// \file
+/// AttrView: typed access to one attribute of a ParticleStore without
+/// knowing its layout. view(i, c) is component c of particle i; each
+/// component is also one contiguous span (the store is a structure of
+/// arrays). A view holds raw pointers: it is valid until the store next
+/// adds, removes or reorders particles, or a step commits (the position and
+/// velocity blocks are swapped then); ParticleStore::layout_version() tells
+/// a holder whether that happened.
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -21,10 +22,10 @@ class AttrView {
 
   std::size_t size() const { return size_; }
   int components() const { return components_; }
-  // The store's layout version this view was taken at.
+  /// The store's layout version this view was taken at.
   std::uint64_t version() const { return version_; }
   T& operator()(std::size_t i, int c = 0) const { return data_[static_cast<std::size_t>(c) * stride_ + i]; }
-  // Component c of every particle, contiguous.
+  /// Component c of every particle, contiguous.
   std::span<T> component(int c) const { return {data_ + static_cast<std::size_t>(c) * stride_, size_}; }
 
  private:

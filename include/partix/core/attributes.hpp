@@ -1,10 +1,11 @@
 #pragma once
-// The attribute registry: per-particle attributes by name, shape and type,
-// and the set type with which kernels, generators and outputs declare what
-// they need. An attribute is one registration: the built-ins are one row
-// each of the table in attributes.cpp (with their enumerator here); a host
-// adds its own at run time with register_attribute(). Snapshots write
-// every allocated attribute under its registered column names.
+/// \file
+/// The attribute registry: per-particle attributes by name, shape and type,
+/// and the set type with which kernels, generators and outputs declare what
+/// they need. An attribute is one registration: the built-ins are one row
+/// each of the table in attributes.cpp (with their enumerator here); a host
+/// adds its own at run time with register_attribute(). Snapshots write
+/// every allocated attribute under its registered column names.
 #include <array>
 #include <bit>
 #include <cstdint>
@@ -13,50 +14,50 @@
 
 namespace partix {
 
-// Attribute ids. Position, velocity, acceleration and id are always present;
-// the rest are allocated only when something in the scene asks. Ids past
-// the built-ins belong to host registrations.
+/// Attribute ids. Position, velocity, acceleration and id are always present;
+/// the rest are allocated only when something in the scene asks. Ids past
+/// the built-ins belong to host registrations.
 enum class Attr : std::uint8_t {
-  Position,      // 3 doubles, length units
-  Velocity,      // 3 doubles, length / time
-  Acceleration,  // 3 doubles, length / time^2
-  Mass,          // 1 double; absent means one uniform mass for all
-  Radius,        // 1 double; used by colliders and contacts
-  Age,           // 1 double, time since emission
-  Lifetime,      // 1 double, age at which the particle is culled
-  Pinned,        // 1 byte; pinned particles do not move
-  Id,            // 1 uint64, stable across reorder, emission and removal
+  Position,      ///< 3 doubles, length units
+  Velocity,      ///< 3 doubles, length / time
+  Acceleration,  ///< 3 doubles, length / time^2
+  Mass,          ///< 1 double; absent means one uniform mass for all
+  Radius,        ///< 1 double; used by colliders and contacts
+  Age,           ///< 1 double, time since emission
+  Lifetime,      ///< 1 double, age at which the particle is culled
+  Pinned,        ///< 1 byte; pinned particles do not move
+  Id,            ///< 1 uint64, stable across reorder, emission and removal
 };
 
 inline constexpr int kBuiltinAttrCount = 9;
-inline constexpr int kMaxAttrs = 64;  // built-ins plus host registrations
+inline constexpr int kMaxAttrs = 64;  ///< built-ins plus host registrations
 
 enum class AttrType : std::uint8_t { F64, U64, U8 };
 
 struct AttrInfo {
-  std::string_view name;                      // identifier in messages and outputs
-  int components = 1;                         // 1 or 3 (a 3-vector is three blocks)
-  AttrType type = AttrType::F64;              // element type of each component
-  std::array<std::string_view, 3> columns{};  // CSV column name of each component
-  std::string_view unit{};                    // for documentation: "length", "mass", ...
+  std::string_view name;                      ///< identifier in messages and outputs
+  int components = 1;                         ///< 1 or 3 (a 3-vector is three blocks)
+  AttrType type = AttrType::F64;              ///< element type of each component
+  std::array<std::string_view, 3> columns{};  ///< CSV column name of each component
+  std::string_view unit{};                    ///< for documentation: "length", "mass", ...
   int bytes_per_component() const { return type == AttrType::U8 ? 1 : 8; }
   int bytes() const { return components * bytes_per_component(); }
 };
 
-// The attribute's registration. Valid for every id returned by
-// register_attribute() or named above.
+/// The attribute's registration. Valid for every id returned by
+/// register_attribute() or named above.
 const AttrInfo& attr_info(Attr a);
-// Number of registered attributes (ids 0 .. attr_count() - 1).
+/// Number of registered attributes (ids 0 .. attr_count() - 1).
 int attr_count();
-// The id registered under `name`, if any.
+/// The id registered under `name`, if any.
 std::optional<Attr> find_attribute(std::string_view name);
-// Registers a host attribute (at set-up, before systems that use it are
-// built; not concurrently with running systems). The name must be new; the
-// strings are copied. Throws std::invalid_argument on a duplicate name, a
-// bad shape, or when all kMaxAttrs ids are taken.
+/// Registers a host attribute (at set-up, before systems that use it are
+/// built; not concurrently with running systems). The name must be new; the
+/// strings are copied. Throws std::invalid_argument on a duplicate name, a
+/// bad shape, or when all kMaxAttrs ids are taken.
 Attr register_attribute(const AttrInfo& info);
 
-// A small bit set over Attr.
+/// A small bit set over Attr.
 class AttrSet {
  public:
   constexpr AttrSet() = default;
@@ -75,7 +76,7 @@ class AttrSet {
   }
   constexpr bool operator==(const AttrSet&) const = default;
 
-  // Iteration in id order (the order of snapshot columns).
+  /// Iteration in id order (the order of snapshot columns).
   class iterator {
    public:
     constexpr iterator(std::uint64_t rest) : rest_(rest) {}
@@ -97,7 +98,7 @@ class AttrSet {
   std::uint64_t bits_ = 0;
 };
 
-// What every store has, whatever the scene.
+/// What every store has, whatever the scene.
 inline constexpr AttrSet kCoreAttrs{Attr::Position, Attr::Velocity, Attr::Acceleration, Attr::Id};
 
 }  // namespace partix

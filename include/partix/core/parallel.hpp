@@ -1,7 +1,8 @@
 #pragma once
-// Parallel helpers. All global sums go through deterministic_sum, whose
-// block boundaries depend only on n (never on the thread count), so a run
-// gives the same bits with 1 thread or many.
+/// \file
+/// Parallel helpers. All global sums go through deterministic_sum, whose
+/// block boundaries depend only on n (never on the thread count), so a run
+/// gives the same bits with 1 thread or many.
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/parallel_for.h>
 
@@ -11,10 +12,10 @@
 
 namespace partix {
 
-// Element-wise loops over particle arrays: at ~1 ns per element, 4096
-// elements keep each task well above TBB's ~1 us scheduling cost.
+/// Element-wise loops over particle arrays: at ~1 ns per element, 4096
+/// elements keep each task well above TBB's ~1 us scheduling cost.
 inline constexpr std::size_t kElementGrain = 4096;
-// Fixed block of a deterministic reduction (independent of threads).
+/// Fixed block of a deterministic reduction (independent of threads).
 inline constexpr std::size_t kReduceBlock = 2048;
 
 template <class F>
@@ -28,8 +29,8 @@ void parallel_for(std::size_t n, std::size_t grain, F&& body) {
                             [&](const oneapi::tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.end()); });
 }
 
-// Sums K values per element: term(i, out) adds element i's terms to out.
-// Blocks of kReduceBlock are summed in index order, then blocks in order.
+/// Sums K values per element: term(i, out) adds element i's terms to out.
+/// Blocks of kReduceBlock are summed in index order, then blocks in order.
 template <std::size_t K, class F>
 std::array<double, K> deterministic_sum(std::size_t n, F&& term) {
   const std::size_t blocks = (n + kReduceBlock - 1) / kReduceBlock;
@@ -52,8 +53,8 @@ inline double deterministic_sum(std::size_t n, auto&& term) {
   return deterministic_sum<1>(n, [&](std::size_t i, std::array<double, 1>& acc) { acc[0] += term(i); })[0];
 }
 
-// Exclusive prefix sum of counts (in place), returns the total. Parallel
-// over fixed blocks, so the result is identical for any thread count.
+/// Exclusive prefix sum of counts (in place), returns the total. Parallel
+/// over fixed blocks, so the result is identical for any thread count.
 std::size_t exclusive_scan(std::vector<std::size_t>& counts);
 
 }  // namespace partix

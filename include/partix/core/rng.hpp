@@ -1,7 +1,8 @@
 #pragma once
-// Counter-based random numbers: a value is a pure function of (seed, stream,
-// counter), so emitters and generators give the same numbers whatever the
-// thread count and whatever order particles are filled in.
+/// \file
+/// Counter-based random numbers: a value is a pure function of (seed, stream,
+/// counter), so emitters and generators give the same numbers whatever the
+/// thread count and whatever order particles are filled in.
 #include <cmath>
 #include <cstdint>
 
@@ -22,10 +23,10 @@ class CounterRng {
     state_ += 0x9E3779B97F4A7C15ull;
     return splitmix64(state_);
   }
-  // Uniform in [0, 1).
+  /// Uniform in [0, 1).
   constexpr double uniform() { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
-  // Standard normal by Box-Muller (one value per call: simple and exact).
+  /// Standard normal by Box-Muller (one value per call: simple and exact).
   double normal() {
     const double u1 = 1.0 - uniform();
     const double u2 = uniform();
@@ -36,7 +37,7 @@ class CounterRng {
   std::uint64_t state_;
 };
 
-// The generator plug-ins and kernels draw from (one name to change).
+/// The generator plug-ins and kernels draw from (one name to change).
 using Rng = CounterRng;
 
 }  // namespace partix

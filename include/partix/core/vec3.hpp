@@ -1,6 +1,7 @@
 #pragma once
-// A small value type for scene descriptions and per-particle arithmetic.
-// Bulk state never lives in Vec3: it stays in the store's SoA arrays.
+/// \file
+/// A small value type for scene descriptions and per-particle arithmetic.
+/// Bulk state never lives in Vec3: it stays in the store's SoA arrays.
 #include <cmath>
 
 namespace partix {

@@ -1,6 +1,7 @@
 #pragma once
-// Emitter shapes: where an emitter places new particles. Each is a
-// parameter struct with sample(); the scene names it with `shape`.
+/// \file
+/// Emitter shapes: where an emitter places new particles. Each is a
+/// parameter struct with sample(); the scene names it with `shape`.
 #include <string_view>
 
 #include "partix/core/rng.hpp"
@@ -8,14 +9,14 @@
 
 namespace partix {
 
-// Every particle at one point.
+/// Every particle at one point.
 struct PointShape {
   static constexpr std::string_view kType = "point";
   Vec3 center{};
   Vec3 sample(Rng& rng, const Vec3& axis) const;
 };
 
-// Uniform in a ball.
+/// Uniform in a ball.
 struct SphereShape {
   static constexpr std::string_view kType = "sphere";
   Vec3 center{};
@@ -23,7 +24,7 @@ struct SphereShape {
   Vec3 sample(Rng& rng, const Vec3& axis) const;
 };
 
-// Uniform in an axis-aligned box.
+/// Uniform in an axis-aligned box.
 struct BoxShape {
   static constexpr std::string_view kType = "box";
   Vec3 min{};
@@ -31,7 +32,7 @@ struct BoxShape {
   Vec3 sample(Rng& rng, const Vec3& axis) const;
 };
 
-// Uniform on a disk whose normal is the emitter's direction.
+/// Uniform on a disk whose normal is the emitter's direction.
 struct DiskShape {
   static constexpr std::string_view kType = "disk";
   Vec3 center{};
@@ -39,7 +40,7 @@ struct DiskShape {
   Vec3 sample(Rng& rng, const Vec3& axis) const;
 };
 
-// Orthonormal basis (u, w) perpendicular to the unit vector n.
+/// Orthonormal basis (u, w) perpendicular to the unit vector n.
 void perpendicular_basis(const Vec3& n, Vec3& u, Vec3& w);
 
 }  // namespace partix

@@ -1,9 +1,10 @@
 #pragma once
-// Reynolds' boids: separation, alignment and cohesion from the neighbours
-// within a radius (or the k nearest), with a field of view, a steering
-// limit, speed bounds, optional Vicsek-style heading noise, and periodic,
-// soft-walled or open worlds, in 2D or 3D. Uniform mass: a flock allocates
-// no mass array.
+/// \file
+/// Reynolds' boids: separation, alignment and cohesion from the neighbours
+/// within a radius (or the k nearest), with a field of view, a steering
+/// limit, speed bounds, optional Vicsek-style heading noise, and periodic,
+/// soft-walled or open worlds, in 2D or 3D. Uniform mass: a flock allocates
+/// no mass array.
 #include <cstdint>
 
 #include "partix/core/vec3.hpp"
@@ -16,24 +17,24 @@ enum class FlockBoundary : std::uint8_t { Periodic, Walls, Open };
 
 struct BoidsDesc {
   static constexpr std::string_view kType = "boids";
-  double radius = 1.0;             // interaction radius of alignment and cohesion, length
-  double separation_radius = 0.3;  // separation acts within this (<= radius), length
-  double separation = 1.5;         // weight of separation (sum of -d/|d|^2)
-  double alignment = 1.0;          // weight of alignment (mean neighbour velocity - own), 1/time
-  double cohesion = 1.0;           // weight of cohesion (offset to the neighbours' centre), 1/time^2
-  double fov_cos = -1.0;           // cosine of the half-angle of view; -1 sees all around
-  double max_force = 10.0;         // steering acceleration limit, length/time^2
-  double min_speed = 0.5;          // speeds are kept in [min_speed, max_speed], length/time
+  double radius = 1.0;             ///< interaction radius of alignment and cohesion, length
+  double separation_radius = 0.3;  ///< separation acts within this (<= radius), length
+  double separation = 1.5;         ///< weight of separation (sum of -d/|d|^2)
+  double alignment = 1.0;          ///< weight of alignment (mean neighbour velocity - own), 1/time
+  double cohesion = 1.0;           ///< weight of cohesion (offset to the neighbours' centre), 1/time^2
+  double fov_cos = -1.0;           ///< cosine of the half-angle of view; -1 sees all around
+  double max_force = 10.0;         ///< steering acceleration limit, length/time^2
+  double min_speed = 0.5;          ///< speeds are kept in [min_speed, max_speed], length/time
   double max_speed = 2.0;
-  int topological = 0;  // > 0: the k nearest (k-d tree) instead of the radius
-  double noise = 0.0;   // Vicsek noise in [0, 1]: heading turned by up to noise * pi each step
-  int dimensions = 3;   // 2: motion in the z = const plane
+  int topological = 0;  ///< > 0: the k nearest (k-d tree) instead of the radius
+  double noise = 0.0;   ///< Vicsek noise in [0, 1]: heading turned by up to noise * pi each step
+  int dimensions = 3;   ///< 2: motion in the z = const plane
   FlockBoundary boundary = FlockBoundary::Periodic;
-  Vec3 box_min{0.0, 0.0, 0.0};  // periodic box, or the walls
+  Vec3 box_min{0.0, 0.0, 0.0};  ///< periodic box, or the walls
   Vec3 box_max{10.0, 10.0, 10.0};
-  double wall_margin = 1.0;     // soft walls push back within this distance, length
-  double wall_strength = 20.0;  // push per unit depth, 1/time^2
-  std::uint64_t seed = 1;       // noise stream (set to the scene's seed when built from a scene)
+  double wall_margin = 1.0;     ///< soft walls push back within this distance, length
+  double wall_strength = 20.0;  ///< push per unit depth, 1/time^2
+  std::uint64_t seed = 1;       ///< noise stream (set to the scene's seed when built from a scene)
   std::unique_ptr<ForceKernel> build(BuildContext& c) const;
 };
 
@@ -53,13 +54,13 @@ class Boids final : public ForceKernel {
   BoidsDesc d_;
 };
 
-// Order parameters of a flock (also used by tests and benchmarks).
+/// Order parameters of a flock (also used by tests and benchmarks).
 struct FlockMeasures {
-  double polarisation = 0.0;      // |sum of unit headings| / N
-  double milling = 0.0;           // |sum of unit(r - c) x heading| / N
-  double gyration_radius = 0.0;   // sqrt(mean |r - c|^2)
-  double mean_nn_distance = 0.0;  // mean distance to the nearest other agent
-  double clusters = 0.0;          // connected groups within the interaction radius
+  double polarisation = 0.0;      ///< |sum of unit headings| / N
+  double milling = 0.0;           ///< |sum of unit(r - c) x heading| / N
+  double gyration_radius = 0.0;   ///< sqrt(mean |r - c|^2)
+  double mean_nn_distance = 0.0;  ///< mean distance to the nearest other agent
+  double clusters = 0.0;          ///< connected groups within the interaction radius
 };
 FlockMeasures measure_flock(const ParticleStore& store, const PeriodicBox& box, double radius);
 

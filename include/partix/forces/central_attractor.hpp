@@ -7,14 +7,14 @@ namespace partix {
 
 struct CentralAttractorDesc {
   static constexpr std::string_view kType = "central";
-  double gm = 1.0;         // G * M, length^3 / time^2
-  Vec3 center{};           // fixed position of the point mass
-  double softening = 0.0;  // Plummer softening length (0: exact Kepler)
+  double gm = 1.0;         ///< G * M, length^3 / time^2
+  Vec3 center{};           ///< fixed position of the point mass
+  double softening = 0.0;  ///< Plummer softening length (0: exact Kepler)
   std::unique_ptr<ForceKernel> build(BuildContext&) const;
 };
 
-// A fixed point mass: a = -GM r / (|r|^2 + eps^2)^(3/2). With eps = 0 this
-// is the Kepler problem.
+/// A fixed point mass: a = -GM r / (|r|^2 + eps^2)^(3/2). With eps = 0 this
+/// is the Kepler problem.
 class CentralAttractor final : public ForceKernel {
  public:
   explicit CentralAttractor(const CentralAttractorDesc& d) : d_(d) {}

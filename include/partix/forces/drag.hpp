@@ -6,12 +6,12 @@ namespace partix {
 
 struct DragDesc {
   static constexpr std::string_view kType = "drag";
-  double linear = 0.0;     // k1: force -k1 v, mass / time
-  double quadratic = 0.0;  // k2: force -k2 |v| v, mass / length
+  double linear = 0.0;     ///< k1: force -k1 v, mass / time
+  double quadratic = 0.0;  ///< k2: force -k2 |v| v, mass / length
   std::unique_ptr<ForceKernel> build(BuildContext&) const;
 };
 
-// Linear and quadratic drag against a fluid at rest.
+/// Linear and quadratic drag against a fluid at rest.
 class Drag final : public ForceKernel {
  public:
   explicit Drag(const DragDesc& d) : d_(d) {}

@@ -1,13 +1,14 @@
 #pragma once
-// The one interface every force kernel implements.
-//
-// A kernel declares what it needs, adds its accelerations for a given state
-// (which may be an integrator's stage, not the store's own arrays), and may
-// report its potential energy. Each kernel writes only the acceleration
-// slots of the particles it owns in a pass, summing in a fixed order, so
-// results do not depend on the thread count. accumulate() is const and a
-// kernel keeps no state that it depends on: the system owns every spatial
-// structure and cache and hands them over in ForceState.
+/// \file
+/// The one interface every force kernel implements.
+///
+/// A kernel declares what it needs, adds its accelerations for a given state
+/// (which may be an integrator's stage, not the store's own arrays), and may
+/// report its potential energy. Each kernel writes only the acceleration
+/// slots of the particles it owns in a pass, summing in a fixed order, so
+/// results do not depend on the thread count. accumulate() is const and a
+/// kernel keeps no state that it depends on: the system owns every spatial
+/// structure and cache and hands them over in ForceState.
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -23,51 +24,51 @@
 
 namespace partix {
 
-class Neighbors;  // partix/spatial/neighbors.hpp
-class Octree;     // partix/spatial/octree.hpp
+class Neighbors;  ///< partix/spatial/neighbors.hpp
+class Octree;     ///< partix/spatial/octree.hpp
 
-// Neighbour structure a kernel prefers under simulation.neighbors = "auto".
+/// Neighbour structure a kernel prefers under simulation.neighbors = "auto".
 enum class Spatial : std::uint8_t { None, Grid, KdTree };
 
-// The Barnes-Hut octree a kernel asks the system for. Kernels with the
-// same parameters share one tree; it is built from each state the
-// integrator evaluates (once per derivative evaluation).
+/// The Barnes-Hut octree a kernel asks the system for. Kernels with the
+/// same parameters share one tree; it is built from each state the
+/// integrator evaluates (once per derivative evaluation).
 struct OctreeNeeds {
-  int leaf_size = 0;   // most particles in a leaf (0: no octree)
-  double theta = 0.0;  // opening angle the nodes' acceptance radii are set for
+  int leaf_size = 0;   ///< most particles in a leaf (0: no octree)
+  double theta = 0.0;  ///< opening angle the nodes' acceptance radii are set for
   bool active() const { return leaf_size > 0; }
   bool operator==(const OctreeNeeds&) const = default;
 };
 
 struct KernelNeeds {
-  AttrSet attributes;               // attributes read beyond position/velocity
-  Spatial spatial = Spatial::None;  // neighbour-structure preference (Grid / KdTree) under neighbors = "auto"
-  NeighborNeeds neighbors{};        // radius / k / periodic box of its neighbour queries
-  OctreeNeeds octree{};             // the octree it walks
-  // The system keeps a per-particle potential buffer for this kernel,
-  // filled alongside the forces, so diagnostics of the last evaluated
-  // state cost no second evaluation (see ForceState::potential).
+  AttrSet attributes;               ///< attributes read beyond position/velocity
+  Spatial spatial = Spatial::None;  ///< neighbour-structure preference (Grid / KdTree) under neighbors = "auto"
+  NeighborNeeds neighbors{};        ///< radius / k / periodic box of its neighbour queries
+  OctreeNeeds octree{};             ///< the octree it walks
+  /// The system keeps a per-particle potential buffer for this kernel,
+  /// filled alongside the forces, so diagnostics of the last evaluated
+  /// state cost no second evaluation (see ForceState::potential).
   bool potential_cache = false;
 };
 
-// A state of the system as a kernel reads it. x and v are full 3*stride
-// blocks in the store's layout: component c of particle i is at c*stride+i.
-// Every structure the kernel declared in its needs is here, built for this
-// state (the octree) or for the step's start (neighbour search).
+/// A state of the system as a kernel reads it. x and v are full 3*stride
+/// blocks in the store's layout: component c of particle i is at c*stride+i.
+/// Every structure the kernel declared in its needs is here, built for this
+/// state (the octree) or for the step's start (neighbour search).
 struct ForceState {
-  const ParticleStore& store;  // masses, radii, ids, pinned flags
+  const ParticleStore& store;  ///< masses, radii, ids, pinned flags
   const double* x;
   const double* v;
   double t;
-  // Built by the rebuild phase when some kernel declared NeighborNeeds;
-  // null otherwise. Query it with points() (this state's positions).
+  /// Built by the rebuild phase when some kernel declared NeighborNeeds;
+  /// null otherwise. Query it with points() (this state's positions).
   const Neighbors* neighbors = nullptr;
-  // Built from x when some kernel declared OctreeNeeds; null otherwise.
+  /// Built from x when some kernel declared OctreeNeeds; null otherwise.
   const Octree* octree = nullptr;
-  // Kernels with needs().potential_cache: where accumulate() may write
-  // each particle's potential (kernel-defined units), and whether the
-  // buffer already holds it for exactly this state (potential() may then
-  // sum it instead of evaluating again). Owned by the system.
+  /// Kernels with needs().potential_cache: where accumulate() may write
+  /// each particle's potential (kernel-defined units), and whether the
+  /// buffer already holds it for exactly this state (potential() may then
+  /// sum it instead of evaluating again). Owned by the system.
   double* potential = nullptr;
   bool potential_current = false;
   std::size_t n() const { return store.size(); }
@@ -81,28 +82,28 @@ class ForceKernel {
   virtual ~ForceKernel() = default;
   virtual std::string_view name() const = 0;
   virtual KernelNeeds needs() const { return {}; }
-  // One line for `partix info`: method, parameters, precision.
+  /// One line for `partix info`: method, parameters, precision.
   virtual std::string describe() const { return std::string(name()); }
-  // Adds this kernel's acceleration to a (3*stride block).
+  /// Adds this kernel's acceleration to a (3*stride block).
   virtual void accumulate(const ForceState& s, double* a) const = 0;
   virtual bool has_potential() const { return false; }
   virtual double potential(const ForceState&) const { return 0.0; }
-  // Implicit integrators need the derivative of the accelerations. A kernel
-  // that can supply it says so and adds (da/dx) ux + (da/dv) uv for its own
-  // particles' slots to out (a matrix-free product: no global matrix). A
-  // kernel without one makes such integrators refuse the system.
+  /// Implicit integrators need the derivative of the accelerations. A kernel
+  /// that can supply it says so and adds (da/dx) ux + (da/dv) uv for its own
+  /// particles' slots to out (a matrix-free product: no global matrix). A
+  /// kernel without one makes such integrators refuse the system.
   virtual bool has_jacobian() const { return false; }
   virtual void jacobian_product(const ForceState& /*s*/, const double* /*ux*/, const double* /*uv*/,
                                 double* /*out*/) const {}
-  // Called after particles are removed or reordered: old_index[new] gives
-  // the previous index of each surviving particle. Kernels that hold
-  // particle indices (springs) remap them here.
+  /// Called after particles are removed or reordered: old_index[new] gives
+  /// the previous index of each surviving particle. Kernels that hold
+  /// particle indices (springs) remap them here.
   virtual void on_reindex(std::span<const std::uint32_t> /*old_index*/, std::size_t /*old_size*/) {}
-  // Velocity constraints applied after each step, in the collide phase
-  // (boids keep their speeds within bounds and add heading noise here).
-  // Returns whether it changed the state.
+  /// Velocity constraints applied after each step, in the collide phase
+  /// (boids keep their speeds within bounds and add heading noise here).
+  /// Returns whether it changed the state.
   virtual bool constrain(ParticleStore& /*store*/, std::int64_t /*step*/) const { return false; }
-  // Extra named diagnostics of the state (columns of diagnostics.csv).
+  /// Extra named diagnostics of the state (columns of diagnostics.csv).
   virtual void measures(const ForceState& /*s*/, std::vector<std::pair<std::string, double>>& /*out*/) const {}
 };
 

@@ -1,6 +1,7 @@
 #pragma once
-// Self-gravity: softened direct summation (the O(N^2) reference) and a
-// Barnes-Hut octree with quadrupole moments. Both share GravityDesc.
+/// \file
+/// Self-gravity: softened direct summation (the O(N^2) reference) and a
+/// Barnes-Hut octree with quadrupole moments. Both share GravityDesc.
 #include <cstdint>
 #include <memory>
 #include <string_view>
@@ -12,30 +13,30 @@
 namespace partix {
 
 enum class GravitySolver : std::uint8_t { Direct, BarnesHut };
-// Mixed: Barnes-Hut interactions in single precision on offsets from each
-// group's centre, sums of lanes in double; tree, moments and state stay
-// double. Direct summation is the reference and always double.
+/// Mixed: Barnes-Hut interactions in single precision on offsets from each
+/// group's centre, sums of lanes in double; tree, moments and state stay
+/// double. Direct summation is the reference and always double.
 enum class GravityPrecision : std::uint8_t { Double, Mixed };
 
 struct GravityDesc {
   static constexpr std::string_view kType = "gravity";
   GravitySolver solver = GravitySolver::BarnesHut;
-  double G = 1.0;                                         // gravitational constant (N-body units: 1)
-  double softening = 0.01;                                // Plummer softening length eps, length units
-  double theta = 0.5;                                     // Barnes-Hut opening angle (0: exact walk)
-  int leaf_size = 16;                                     // most particles in a tree leaf
-  int group_size = 64;                                    // most targets sharing one tree walk
-  bool quadrupole = true;                                 // quadrupole moments (false: monopole only)
-  GravityPrecision precision = GravityPrecision::Double;  // Barnes-Hut interaction arithmetic
+  double G = 1.0;                                         ///< gravitational constant (N-body units: 1)
+  double softening = 0.01;                                ///< Plummer softening length eps, length units
+  double theta = 0.5;                                     ///< Barnes-Hut opening angle (0: exact walk)
+  int leaf_size = 16;                                     ///< most particles in a tree leaf
+  int group_size = 64;                                    ///< most targets sharing one tree walk
+  bool quadrupole = true;                                 ///< quadrupole moments (false: monopole only)
+  GravityPrecision precision = GravityPrecision::Double;  ///< Barnes-Hut interaction arithmetic
   std::unique_ptr<ForceKernel> build(BuildContext&) const;
 };
 
-// Counters of the last evaluation, for benchmarks (observations only:
-// nothing computed depends on them).
+/// Counters of the last evaluation, for benchmarks (observations only:
+/// nothing computed depends on them).
 struct GravityStats {
-  double interactions = 0.0;  // particle-particle + particle-cell, last evaluation
-  std::size_t nodes = 0;      // tree nodes, last evaluation (0 for direct)
-  double walk_s = 0.0;        // force time, last evaluation (the system times the tree build)
+  double interactions = 0.0;  ///< particle-particle + particle-cell, last evaluation
+  std::size_t nodes = 0;      ///< tree nodes, last evaluation (0 for direct)
+  double walk_s = 0.0;        ///< force time, last evaluation (the system times the tree build)
 };
 
 class DirectGravity final : public ForceKernel {
@@ -46,7 +47,7 @@ class DirectGravity final : public ForceKernel {
   void accumulate(const ForceState& s, double* a) const override;
   bool has_potential() const override { return true; }
   double potential(const ForceState& s) const override;
-  // Potential per unit mass at each particle (phi_i), for tests.
+  /// Potential per unit mass at each particle (phi_i), for tests.
   void potentials(const ForceState& s, double* phi) const;
   const GravityDesc& desc() const { return d_; }
 
@@ -54,10 +55,10 @@ class DirectGravity final : public ForceKernel {
   GravityDesc d_;
 };
 
-// Barnes-Hut over the system's shared octree (ForceState::octree). The
-// potential comes almost free with the forces (the sums share every term),
-// so each evaluation fills the system's potential cache: diagnostics at the
-// last evaluated state (every leapfrog step) cost no second walk.
+/// Barnes-Hut over the system's shared octree (ForceState::octree). The
+/// potential comes almost free with the forces (the sums share every term),
+/// so each evaluation fills the system's potential cache: diagnostics at the
+/// last evaluated state (every leapfrog step) cost no second walk.
 class BarnesHutGravity final : public ForceKernel {
  public:
   explicit BarnesHutGravity(const GravityDesc& d) : d_(d) {}
@@ -72,7 +73,7 @@ class BarnesHutGravity final : public ForceKernel {
   void accumulate(const ForceState& s, double* a) const override;
   bool has_potential() const override { return true; }
   double potential(const ForceState& s) const override;
-  // Potential per unit mass at each particle (phi_i), for tests.
+  /// Potential per unit mass at each particle (phi_i), for tests.
   void potentials(const ForceState& s, double* phi) const;
   const GravityDesc& desc() const { return d_; }
   const GravityStats& stats() const { return stats_; }
@@ -83,7 +84,7 @@ class BarnesHutGravity final : public ForceKernel {
   mutable GravityStats stats_;
 };
 
-// The kernel of d.solver (what GravityDesc::build makes).
+/// The kernel of d.solver (what GravityDesc::build makes).
 std::unique_ptr<ForceKernel> make_gravity(const GravityDesc& d);
 
 }  // namespace partix

@@ -10,29 +10,29 @@
 namespace partix {
 
 struct Spring {
-  std::uint32_t a = 0;       // particle index
-  std::uint32_t b = 0;       // particle index
-  double rest_length = 0.0;  // length units
-  double stiffness = 0.0;    // ks, force / length
-  double damping = 0.0;      // kd, force * time / length, along the axis
+  std::uint32_t a = 0;       ///< particle index
+  std::uint32_t b = 0;       ///< particle index
+  double rest_length = 0.0;  ///< length units
+  double stiffness = 0.0;    ///< ks, force / length
+  double damping = 0.0;      ///< kd, force * time / length, along the axis
 };
 
-// Springs between explicit particle indices (bodies first, then generators,
-// in file order).
+/// Springs between explicit particle indices (bodies first, then generators,
+/// in file order).
 struct SpringsDesc {
   static constexpr std::string_view kType = "springs";
   double stiffness = 1.0;
   double damping = 0.0;
-  std::optional<double> rest_length{};  // unset: each spring's initial length
+  std::optional<double> rest_length{};  ///< unset: each spring's initial length
   std::vector<std::array<std::uint32_t, 2>> pairs{};
   std::unique_ptr<ForceKernel> build(BuildContext& c) const;
   void check(const SceneDesc& s, Keys& k) const;
 };
 
-// Damped Hooke springs: F_a = -[ks (|l| - r) + kd (dl/dt . l)/|l|] l/|l|,
-// l = x_a - x_b, and F_b = -F_a. For determinism each particle sums its
-// own incident springs in a fixed order (a CSR adjacency), so no two tasks
-// write one slot.
+/// Damped Hooke springs: F_a = -[ks (|l| - r) + kd (dl/dt . l)/|l|] l/|l|,
+/// l = x_a - x_b, and F_b = -F_a. For determinism each particle sums its
+/// own incident springs in a fixed order (a CSR adjacency), so no two tasks
+/// write one slot.
 class Springs final : public ForceKernel {
  public:
   explicit Springs(std::vector<Spring> springs);
@@ -48,8 +48,8 @@ class Springs final : public ForceKernel {
  private:
   void build_adjacency();
   std::vector<Spring> springs_;
-  std::vector<std::uint32_t> offsets_;   // CSR over particles
-  std::vector<std::uint32_t> incident_;  // spring indices, in spring order
+  std::vector<std::uint32_t> offsets_;   ///< CSR over particles
+  std::vector<std::uint32_t> incident_;  ///< spring indices, in spring order
   std::uint32_t max_index_ = 0;
 };
 

@@ -7,11 +7,11 @@ namespace partix {
 
 struct UniformFieldDesc {
   static constexpr std::string_view kType = "uniform";
-  Vec3 g{0.0, 0.0, -9.81};  // acceleration, length / time^2
+  Vec3 g{0.0, 0.0, -9.81};  ///< acceleration, length / time^2
   std::unique_ptr<ForceKernel> build(BuildContext&) const;
 };
 
-// Constant acceleration g on every unpinned particle (potential -m g.x).
+/// Constant acceleration g on every unpinned particle (potential -m g.x).
 class UniformField final : public ForceKernel {
  public:
   explicit UniformField(const UniformFieldDesc& d) : d_(d) {}

@@ -1,9 +1,10 @@
 #pragma once
-// Adaptive family: embedded Runge-Kutta pairs (Dormand-Prince 5(4),
-// Bogacki-Shampine 3(2)) and step doubling on any fixed-step method. Each
-// call to step() makes one accepted step, retrying internally with smaller
-// steps while the scaled error exceeds 1; it returns the step taken and the
-// controller's proposal for the next one.
+/// \file
+/// Adaptive family: embedded Runge-Kutta pairs (Dormand-Prince 5(4),
+/// Bogacki-Shampine 3(2)) and step doubling on any fixed-step method. Each
+/// call to step() makes one accepted step, retrying internally with smaller
+/// steps while the scaled error exceeds 1; it returns the step taken and the
+/// controller's proposal for the next one.
 #include <memory>
 #include <string>
 
@@ -33,7 +34,7 @@ class EmbeddedRk final : public Integrator {
 
  private:
   EmbeddedRk(const detail::Tableau& tab, const AdaptiveDesc& d);
-  // One attempt of size h from (s.x, s.v, s.a); returns the scaled error.
+  /// One attempt of size h from (s.x, s.v, s.a); returns the scaled error.
   double attempt(const PhaseSpace& s, Derivatives& d, double t, double h);
   const detail::Tableau& tab_;
   AdaptiveDesc desc_;
@@ -44,8 +45,8 @@ class EmbeddedRk final : public Integrator {
 
 class StepDoubling final : public Integrator {
  public:
-  // options.adaptive.base: a fixed-step method (made with these options);
-  // throws std::invalid_argument otherwise.
+  /// options.adaptive.base: a fixed-step method (made with these options);
+  /// throws std::invalid_argument otherwise.
   explicit StepDoubling(const IntegratorOptions& options);
   ~StepDoubling() override;
   std::string_view name() const override { return "doubling"; }

@@ -1,5 +1,6 @@
 #pragma once
-// Explicit Runge-Kutta family: forward Euler, explicit midpoint, RK4.
+/// \file
+/// Explicit Runge-Kutta family: forward Euler, explicit midpoint, RK4.
 #include "partix/integrate/integrator.hpp"
 #include "partix/integrate/workspace.hpp"
 

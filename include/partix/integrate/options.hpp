@@ -1,8 +1,9 @@
 #pragma once
-// Settings of the adaptive and implicit methods, as a scene gives them
-// (`[simulation.adaptive]`, `[simulation.implicit]`). Plain data with the
-// defaults a C++ host gets by leaving fields alone; other methods ignore
-// them.
+/// \file
+/// Settings of the adaptive and implicit methods, as a scene gives them
+/// (`[simulation.adaptive]`, `[simulation.implicit]`). Plain data with the
+/// defaults a C++ host gets by leaving fields alone; other methods ignore
+/// them.
 #include <string>
 
 namespace partix {
@@ -10,27 +11,27 @@ namespace partix {
 enum class StepController { PI, Integral };
 
 struct AdaptiveDesc {
-  double rtol = 1e-6;  // relative tolerance of the scaled error norm
-  double atol = 1e-9;  // absolute tolerance, in the state's units (length, length/time)
+  double rtol = 1e-6;  ///< relative tolerance of the scaled error norm
+  double atol = 1e-9;  ///< absolute tolerance, in the state's units (length, length/time)
   StepController controller = StepController::PI;
-  double safety = 0.9;       // the new step aims at safety * the step that would just meet tolerance
-  double factor_min = 0.2;   // the step shrinks by at most this factor at once
-  double factor_max = 10.0;  // ... and grows by at most this one (never right after a rejection)
-  double dt_max = 0.0;       // largest step, time; 0: no limit
-  int max_rejections = 60;   // consecutive rejections before the run stops (step-size underflow)
-  std::string base = "rk4";  // step doubling: the fixed-step method it doubles
-  bool richardson = false;   // step doubling: keep the extrapolated (order p+1) solution
+  double safety = 0.9;       ///< the new step aims at safety * the step that would just meet tolerance
+  double factor_min = 0.2;   ///< the step shrinks by at most this factor at once
+  double factor_max = 10.0;  ///< ... and grows by at most this one (never right after a rejection)
+  double dt_max = 0.0;       ///< largest step, time; 0: no limit
+  int max_rejections = 60;   ///< consecutive rejections before the run stops (step-size underflow)
+  std::string base = "rk4";  ///< step doubling: the fixed-step method it doubles
+  bool richardson = false;   ///< step doubling: keep the extrapolated (order p+1) solution
 };
 
 enum class NewtonMode { Linearised, Full };
 
 struct ImplicitDesc {
   NewtonMode newton =
-      NewtonMode::Linearised;      // one linearised solve per step (Baraff & Witkin), or Newton to tolerance
-  double newton_tol = 1e-10;       // full Newton: stop when max |correction| <= tol * (max |v| + velocity scale)
-  int newton_max_iterations = 20;  // full Newton: iterations before the run stops with an error
-  double cg_tol = 1e-12;           // conjugate gradient: relative residual (in the preconditioned norm)
-  int cg_max_iterations = 0;       // 0: the number of unknowns (CG's exact-arithmetic bound) plus 100
+      NewtonMode::Linearised;      ///< one linearised solve per step (Baraff & Witkin), or Newton to tolerance
+  double newton_tol = 1e-10;       ///< full Newton: stop when max |correction| <= tol * (max |v| + velocity scale)
+  int newton_max_iterations = 20;  ///< full Newton: iterations before the run stops with an error
+  double cg_tol = 1e-12;           ///< conjugate gradient: relative residual (in the preconditioned norm)
+  int cg_max_iterations = 0;       ///< 0: the number of unknowns (CG's exact-arithmetic bound) plus 100
 };
 
 struct IntegratorOptions {

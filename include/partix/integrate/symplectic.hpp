@@ -1,5 +1,6 @@
 #pragma once
-// Symplectic family: semi-implicit Euler and leapfrog (velocity Verlet).
+/// \file
+/// Symplectic family: semi-implicit Euler and leapfrog (velocity Verlet).
 #include "partix/integrate/integrator.hpp"
 
 namespace partix {
@@ -22,10 +23,10 @@ class Leapfrog final : public Integrator {
   StepResult step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) override;
 };
 
-// Fourth-order symplectic composition of three leapfrog steps of
-// w1 h, w0 h, w1 h with w1 = 1/(2 - 2^(1/3)), w0 = 1 - 2 w1 (Forest & Ruth
-// 1990, Yoshida 1990). The middle step runs backwards in time; the closing
-// kick of each substep is the next one's opening kick, so 3 evaluations.
+/// Fourth-order symplectic composition of three leapfrog steps of
+/// w1 h, w0 h, w1 h with w1 = 1/(2 - 2^(1/3)), w0 = 1 - 2 w1 (Forest & Ruth
+/// 1990, Yoshida 1990). The middle step runs backwards in time; the closing
+/// kick of each substep is the next one's opening kick, so 3 evaluations.
 class Yoshida4 final : public Integrator {
  public:
   std::string_view name() const override { return "yoshida4"; }

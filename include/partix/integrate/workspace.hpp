@@ -1,6 +1,7 @@
 #pragma once
-// Scratch state vectors for multi-stage integrators, kept between steps and
-// resized when the particle count changes (the store-change hook).
+/// \file
+/// Scratch state vectors for multi-stage integrators, kept between steps and
+/// resized when the particle count changes (the store-change hook).
 #include <cstddef>
 #include <vector>
 
@@ -10,7 +11,7 @@ namespace partix {
 
 class Workspace {
  public:
-  // Returns `count` zeroed-at-allocation buffers of len doubles each.
+  /// Returns `count` zeroed-at-allocation buffers of len doubles each.
   double* get(int which, std::size_t len, int count) {
     if (len != len_ || static_cast<int>(bufs_.size()) < count) {
       bufs_.clear();

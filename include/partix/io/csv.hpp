@@ -1,6 +1,7 @@
 #pragma once
-// CSV outputs: diagnostics rows and particle snapshots, every value with 17
-// significant digits so that two runs compare bit for bit.
+/// \file
+/// CSV outputs: diagnostics rows and particle snapshots, every value with 17
+/// significant digits so that two runs compare bit for bit.
 #include <cstdio>
 #include <string>
 
@@ -8,8 +9,8 @@
 
 namespace partix {
 
-// Appends one row per call to DIR/diagnostics.csv (header on creation):
-// step, time, n, kinetic, potential, energy, px, py, pz, lx, ly, lz.
+/// Appends one row per call to DIR/diagnostics.csv (header on creation):
+/// step, time, n, kinetic, potential, energy, px, py, pz, lx, ly, lz.
 class DiagnosticsWriter {
  public:
   explicit DiagnosticsWriter(const std::string& path);
@@ -24,14 +25,14 @@ class DiagnosticsWriter {
   bool header_written_ = false;
 };
 
-// Writes the id, then every allocated attribute under its registered column
-// names (x, y, z, vx, vy, vz, ax, ay, az, then mass, radius, ... where the
-// store has them). Written to a temporary name and renamed, so a snapshot
-// on disk is always whole. Throws OutputError.
+/// Writes the id, then every allocated attribute under its registered column
+/// names (x, y, z, vx, vy, vz, ax, ay, az, then mass, radius, ... where the
+/// store has them). Written to a temporary name and renamed, so a snapshot
+/// on disk is always whole. Throws OutputError.
 void write_snapshot_csv(const System& sys, const std::string& path);
 
-// Appends a number with 17 significant digits (shortest exact for doubles
-// is not needed; fixed precision keeps columns comparable).
+/// Appends a number with 17 significant digits (shortest exact for doubles
+/// is not needed; fixed precision keeps columns comparable).
 void append_number(std::string& out, double v);
 
 }  // namespace partix

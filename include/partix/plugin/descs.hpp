@@ -1,22 +1,23 @@
 #pragma once
-// Descriptions of plug-in instances, as a scene lists them: each holds one
-// plug-in's own parameter struct by value behind a small interface, so a
-// scene mixes any kernels, generators, colliders and emitter shapes, those
-// a host registers included. A C++ host writes
-//   scene.forces.push_back(partix::GravityDesc{.theta = 0.5});
-// and a scene file reaches the same struct through the plug-in's reader.
-//
-// What a parameter struct D provides, by kind (optional members in []):
-//   force kernel:  static constexpr std::string_view kType;
-//                  std::unique_ptr<ForceKernel> build(BuildContext&) const;
-//                  [AttrSet attributes() const]  allocated before any particle is placed
-//                  [void check(const SceneDesc&, Keys&) const]  whole-scene validation
-//   generator:     kType; std::size_t particles() const;  how many it places
-//                  void masses(const SceneDesc&, std::vector<double>&) const;  every per-particle mass it places
-//                  void place(PlaceContext&) const;
-//                  [attributes()], [check()]
-//   collider:      kType; std::unique_ptr<Collider> build() const;
-//   emitter shape: kType; Vec3 sample(Rng&, const Vec3& axis) const;  a point of the shape
+/// \file
+/// Descriptions of plug-in instances, as a scene lists them: each holds one
+/// plug-in's own parameter struct by value behind a small interface, so a
+/// scene mixes any kernels, generators, colliders and emitter shapes, those
+/// a host registers included. A C++ host writes
+///   scene.forces.push_back(partix::GravityDesc{.theta = 0.5});
+/// and a scene file reaches the same struct through the plug-in's reader.
+///
+/// What a parameter struct D provides, by kind (optional members in []):
+///   force kernel:  static constexpr std::string_view kType;
+///                  std::unique_ptr<ForceKernel> build(BuildContext&) const;
+///                  [AttrSet attributes() const]  allocated before any particle is placed
+///                  [void check(const SceneDesc&, Keys&) const]  whole-scene validation
+///   generator:     kType; std::size_t particles() const;  how many it places
+///                  void masses(const SceneDesc&, std::vector<double>&) const;  every per-particle mass it places
+///                  void place(PlaceContext&) const;
+///                  [attributes()], [check()]
+///   collider:      kType; std::unique_ptr<Collider> build() const;
+///   emitter shape: kType; Vec3 sample(Rng&, const Vec3& axis) const;  a point of the shape
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -39,29 +40,29 @@ class ParticleStore;
 struct SceneDesc;
 struct Spring;
 
-// What a force description's build() may use.
+/// What a force description's build() may use.
 struct BuildContext {
-  System& system;          // particles already placed; kernels added so far
-  const SceneDesc& scene;  // the whole scene (seed, other descriptions)
+  System& system;          ///< particles already placed; kernels added so far
+  const SceneDesc& scene;  ///< the whole scene (seed, other descriptions)
 };
 
-// What a generator's place() may use. Particles are appended to the store,
-// whose attributes (every plug-in's) are allocated before any is placed.
+/// What a generator's place() may use. Particles are appended to the store,
+/// whose attributes (every plug-in's) are allocated before any is placed.
 struct PlaceContext {
   ParticleStore& store;
   const SceneDesc& scene;
-  std::uint64_t seed;            // the scene's seed
-  std::uint64_t stream;          // this generator's first random stream (64 are its own)
-  double uniform_radius;         // the scene's [particles] radius (0: none)
-  std::vector<Spring>& springs;  // bonds it creates: one springs kernel serves every generator
-  // Appends one particle; mass and radius fall back to the uniform values.
+  std::uint64_t seed;            ///< the scene's seed
+  std::uint64_t stream;          ///< this generator's first random stream (64 are its own)
+  double uniform_radius;         ///< the scene's [particles] radius (0: none)
+  std::vector<Spring>& springs;  ///< bonds it creates: one springs kernel serves every generator
+  /// Appends one particle; mass and radius fall back to the uniform values.
   std::size_t place(const Vec3& x, const Vec3& v, std::optional<double> mass = {}, std::optional<double> radius = {},
                     bool pinned = false);
 };
 
 namespace detail {
 
-// Value semantics (copies clone) over a polymorphic model.
+/// Value semantics (copies clone) over a polymorphic model.
 template <class Model>
 class Holder {
  public:
@@ -88,7 +89,7 @@ struct ModelBase {
   virtual const std::type_info& info() const = 0;
 };
 
-// The parameter struct and what every model reports of it.
+/// The parameter struct and what every model reports of it.
 template <class Model, class D>
 struct ModelOf : Model {
   explicit ModelOf(D v) : d(std::move(v)) {}
@@ -97,16 +98,16 @@ struct ModelOf : Model {
   D d;
 };
 
-// A description of kind Model: constructible from any parameter struct D
-// for which Impl<D> compiles, with typed access to it.
+/// A description of kind Model: constructible from any parameter struct D
+/// for which Impl<D> compiles, with typed access to it.
 template <class Model, template <class> class Impl>
 class Desc {
  public:
   template <class D>
   requires(!std::is_base_of_v<Desc, std::decay_t<D>>) Desc(D d) : h_(std::make_unique<Impl<D>>(std::move(d))) {}
-  // The plug-in's scene name.
+  /// The plug-in's scene name.
   std::string_view type() const { return h_.get()->type(); }
-  // The parameter struct if it is a D, else nullptr.
+  /// The parameter struct if it is a D, else nullptr.
   template <class D>
   const D* get_if() const {
     return h_.get()->info() == typeid(D) ? &static_cast<const Impl<D>*>(h_.get())->d : nullptr;
@@ -191,7 +192,7 @@ struct ShapeImpl final : ModelOf<ShapeModel, D> {
 
 }  // namespace detail
 
-// A force kernel of the scene ([[forces]]).
+/// A force kernel of the scene ([[forces]]).
 class ForceDesc : public detail::Desc<detail::ForceModel, detail::ForceImpl> {
  public:
   using Desc::Desc;
@@ -200,7 +201,7 @@ class ForceDesc : public detail::Desc<detail::ForceModel, detail::ForceImpl> {
   void check(const SceneDesc& s, Keys& k) const { model().check(s, k); }
 };
 
-// An initial-condition generator ([[generators]]).
+/// An initial-condition generator ([[generators]]).
 class GeneratorDesc : public detail::Desc<detail::GeneratorModel, detail::GeneratorImpl> {
  public:
   using Desc::Desc;
@@ -211,14 +212,14 @@ class GeneratorDesc : public detail::Desc<detail::GeneratorModel, detail::Genera
   void check(const SceneDesc& s, Keys& k) const { model().check(s, k); }
 };
 
-// A collider ([[colliders]]).
+/// A collider ([[colliders]]).
 class ColliderDesc : public detail::Desc<detail::ColliderModel, detail::ColliderImpl> {
  public:
   using Desc::Desc;
   std::unique_ptr<Collider> build() const { return model().build(); }
 };
 
-// Where an emitter places its particles ([[emitters]] shape).
+/// Where an emitter places its particles ([[emitters]] shape).
 class EmitShapeDesc : public detail::Desc<detail::ShapeModel, detail::ShapeImpl> {
  public:
   using Desc::Desc;

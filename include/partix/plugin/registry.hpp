@@ -1,16 +1,17 @@
 #pragma once
-// The plug-in registry: one registration per force kernel, integrator,
-// generator, collider and emitter shape, holding its scene name, its key
-// reader (which validates), its documentation, and (through the
-// description it reads) its builder and the attributes it needs. The
-// loader, the builder, `partix info`, `partix plugins` and the test lists
-// all come from here, so a plug-in is complete when it is registered.
-//
-// Built-in plug-ins register themselves: each file defines
-//   PARTIX_PLUGIN(name) { registry.kernels.add({...}); }
-// and the build collects every such definition (no list to edit). A host
-// registers its own the same way before loading scenes that name them:
-//   partix::registry().kernels.add({.doc = {...}, .read = ...});
+/// \file
+/// The plug-in registry: one registration per force kernel, integrator,
+/// generator, collider and emitter shape, holding its scene name, its key
+/// reader (which validates), its documentation, and (through the
+/// description it reads) its builder and the attributes it needs. The
+/// loader, the builder, `partix info`, `partix plugins` and the test lists
+/// all come from here, so a plug-in is complete when it is registered.
+///
+/// Built-in plug-ins register themselves: each file defines
+///   PARTIX_PLUGIN(name) { registry.kernels.add({...}); }
+/// and the build collects every such definition (no list to edit). A host
+/// registers its own the same way before loading scenes that name them:
+///   partix::registry().kernels.add({.doc = {...}, .read = ...});
 #include <algorithm>
 #include <functional>
 #include <memory>
@@ -27,23 +28,23 @@ namespace partix {
 class Integrator;
 struct IntegratorOptions;
 
-// One documented scene key of a plug-in (the README's scene reference).
+/// One documented scene key of a plug-in (the README's scene reference).
 struct KeyDoc {
   std::string key;
-  std::string default_value;  // as written in a scene ("0.5", "[0, 0, -9.81]"); "required" when required
-  std::string unit;           // "length", "1/time", "" for pure numbers
+  std::string default_value;  ///< as written in a scene ("0.5", "[0, 0, -9.81]"); "required" when required
+  std::string unit;           ///< "length", "1/time", "" for pure numbers
   std::string meaning;
 };
 
 struct PluginDoc {
-  std::string name;     // the scene's `type` (or integrator) name
-  std::string summary;  // one line
+  std::string name;     ///< the scene's `type` (or integrator) name
+  std::string summary;  ///< one line
   std::vector<KeyDoc> keys{};
 };
 
 struct KernelPlugin {
   PluginDoc doc;
-  // Reads and validates one [[forces]] table (its `type` already read).
+  /// Reads and validates one [[forces]] table (its `type` already read).
   std::function<ForceDesc(Keys&, const SceneDesc&)> read;
 };
 
@@ -59,28 +60,28 @@ struct ColliderPlugin {
 
 struct EmitShapePlugin {
   PluginDoc doc;
-  // Reads the shape's keys from the emitter's own table.
+  /// Reads the shape's keys from the emitter's own table.
   std::function<EmitShapeDesc(Keys&)> read;
 };
 
 enum class IntegratorFamily : std::uint8_t {
-  Fixed,     // takes the dt it is given
-  Adaptive,  // chooses its own step ([simulation.adaptive])
-  Implicit,  // solves for the new state ([simulation.implicit]); needs Jacobians
+  Fixed,     ///< takes the dt it is given
+  Adaptive,  ///< chooses its own step ([simulation.adaptive])
+  Implicit,  ///< solves for the new state ([simulation.implicit]); needs Jacobians
 };
 
 struct IntegratorPlugin {
   PluginDoc doc;
   IntegratorFamily family = IntegratorFamily::Fixed;
-  int order = 1;  // of the global error
+  int order = 1;  ///< of the global error
   std::function<std::unique_ptr<Integrator>(const IntegratorOptions&)> make;
 };
 
-// Plug-ins of one kind by name.
+/// Plug-ins of one kind by name.
 template <class P>
 class PluginTable {
  public:
-  // Throws std::invalid_argument for an empty or taken name, or no reader.
+  /// Throws std::invalid_argument for an empty or taken name, or no reader.
   void add(P p) {
     if (p.doc.name.empty()) throw std::invalid_argument("plug-in registration without a name");
     if (find(p.doc.name)) throw std::invalid_argument("plug-in '" + p.doc.name + "' is already registered");
@@ -92,7 +93,7 @@ class PluginTable {
       if (p.doc.name == name) return &p;
     return nullptr;
   }
-  // Every name, sorted (the order of "expected one of ..." messages).
+  /// Every name, sorted (the order of "expected one of ..." messages).
   std::vector<std::string_view> names() const {
     std::vector<std::string_view> out;
     for (const P& p : all_) out.push_back(p.doc.name);
@@ -112,12 +113,12 @@ struct Registry {
   PluginTable<IntegratorPlugin> integrators;
 };
 
-// The process-wide registry, with the engine's built-ins registered on
-// first use. Registration is for set-up time: not concurrent with loads.
+/// The process-wide registry, with the engine's built-ins registered on
+/// first use. Registration is for set-up time: not concurrent with loads.
 Registry& registry();
 
 namespace detail {
-// Generated by the build from every PARTIX_PLUGIN in the engine.
+/// Generated by the build from every PARTIX_PLUGIN in the engine.
 void register_engine_plugins(Registry& r);
 }  // namespace detail
 

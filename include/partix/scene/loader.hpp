@@ -1,6 +1,7 @@
 #pragma once
-// TOML scene files: parse, validate every key (type, range, unknown keys)
-// and report errors as "file:line:col: key 'a.b': what was expected".
+/// \file
+/// TOML scene files: parse, validate every key (type, range, unknown keys)
+/// and report errors as "file:line:col: key 'a.b': what was expected".
 #include <span>
 #include <string>
 #include <string_view>
@@ -9,13 +10,13 @@
 
 namespace partix {
 
-// Reads and validates a scene file. `overrides` are "section.key=value"
-// strings applied before validation (the CLI's --set). Throws SceneError.
+/// Reads and validates a scene file. `overrides` are "section.key=value"
+/// strings applied before validation (the CLI's --set). Throws SceneError.
 SceneDesc load_scene(const std::string& path, std::span<const std::string> overrides = {});
-// Same for text in memory; `source` names it in messages.
+/// Same for text in memory; `source` names it in messages.
 SceneDesc parse_scene(std::string_view text, const std::string& source, std::span<const std::string> overrides = {});
-// Adds the scene library's own plug-ins to the registry (the load
-// functions call it; a host listing registry() before loading may too).
+/// Adds the scene library's own plug-ins to the registry (the load
+/// functions call it; a host listing registry() before loading may too).
 void register_scene_plugins();
 
 }  // namespace partix

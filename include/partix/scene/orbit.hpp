@@ -8,13 +8,13 @@
 
 namespace partix {
 
-// One body on a Kepler orbit about a central attractor, placed at
-// pericentre on +x of the centre and moving in +y.
+/// One body on a Kepler orbit about a central attractor, placed at
+/// pericentre on +x of the centre and moving in +y.
 struct OrbitDesc {
   static constexpr std::string_view kType = "orbit";
   double semi_major_axis = 1.0;
   double eccentricity = 0.0;
-  double gm = 1.0;  // the attractor's GM (the loader takes the scene's)
+  double gm = 1.0;  ///< the attractor's GM (the loader takes the scene's)
   Vec3 center{};
   std::optional<double> mass{};
 

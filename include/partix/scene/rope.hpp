@@ -8,16 +8,16 @@
 
 namespace partix {
 
-// A mass-spring rope from start to end: `count` particles, springs between
-// neighbours at their initial spacing.
+/// A mass-spring rope from start to end: `count` particles, springs between
+/// neighbours at their initial spacing.
 struct RopeDesc {
   static constexpr std::string_view kType = "rope";
   int count = 20;
   Vec3 start{0.0, 0.0, 0.0};
   Vec3 end{1.0, 0.0, 0.0};
-  std::optional<double> mass{};  // per particle; unset: the uniform mass
-  double stiffness = 1e3;        // ks, force / length
-  double damping = 1.0;          // kd, force * time / length
+  std::optional<double> mass{};  ///< per particle; unset: the uniform mass
+  double stiffness = 1e3;        ///< ks, force / length
+  double damping = 1.0;          ///< kd, force * time / length
   bool pin_start = true;
   bool pin_end = false;
 

@@ -1,9 +1,10 @@
 #pragma once
-// A scene as plain data: everything a scene file says, validated, with the
-// defaults a C++ host gets by leaving fields alone. build_system() turns it
-// into a running System. Forces, generators, colliders and emitter shapes
-// are plug-in descriptions (plugin/descs.hpp): any registered kind, the
-// host's own included.
+/// \file
+/// A scene as plain data: everything a scene file says, validated, with the
+/// defaults a C++ host gets by leaving fields alone. build_system() turns it
+/// into a running System. Forces, generators, colliders and emitter shapes
+/// are plug-in descriptions (plugin/descs.hpp): any registered kind, the
+/// host's own included.
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -17,27 +18,27 @@
 
 namespace partix {
 
-// One explicitly placed particle.
+/// One explicitly placed particle.
 struct BodyDesc {
   Vec3 position{};
   Vec3 velocity{};
-  std::optional<double> mass{};    // unset: the uniform mass
-  std::optional<double> radius{};  // unset: the uniform radius (if any)
+  std::optional<double> mass{};    ///< unset: the uniform mass
+  std::optional<double> radius{};  ///< unset: the uniform radius (if any)
   bool pinned = false;
 };
 
 struct OutputDesc {
-  std::int64_t diagnostics_every = 1;  // steps between diagnostics rows (0: none)
-  std::int64_t snapshot_every = 0;     // steps between snapshots (0: none)
-  std::string dir;                     // output folder (CLI --out overrides)
+  std::int64_t diagnostics_every = 1;  ///< steps between diagnostics rows (0: none)
+  std::int64_t snapshot_every = 0;     ///< steps between snapshots (0: none)
+  std::string dir;                     ///< output folder (CLI --out overrides)
 };
 
 struct SceneDesc {
   std::string name = "scene";
-  SystemDesc system;  // dt, integrator, seed, uniform mass, cull, threads
+  SystemDesc system;  ///< dt, integrator, seed, uniform mass, cull, threads
   std::int64_t steps = 1000;
   OutputDesc output;
-  std::optional<double> radius{};  // uniform particle radius: allocates radii
+  std::optional<double> radius{};  ///< uniform particle radius: allocates radii
   std::vector<BodyDesc> bodies{};
   std::vector<GeneratorDesc> generators{};
   std::vector<ForceDesc> forces{};
@@ -45,17 +46,17 @@ struct SceneDesc {
   std::vector<EmitterDesc> emitters{};
 };
 
-// Builds the system: allocates every attribute the scene's plug-ins need,
-// places particles (bodies, then generators in order), adds kernels (the
-// generators' springs first, then the forces in order), colliders and
-// emitters. Throws SceneError on inconsistencies that only the whole scene
-// reveals.
+/// Builds the system: allocates every attribute the scene's plug-ins need,
+/// places particles (bodies, then generators in order), adds kernels (the
+/// generators' springs first, then the forces in order), colliders and
+/// emitters. Throws SceneError on inconsistencies that only the whole scene
+/// reveals.
 std::unique_ptr<System> build_system(const SceneDesc& scene);
 
-// Attributes the scene needs, all allocated before any particle is placed.
+/// Attributes the scene needs, all allocated before any particle is placed.
 AttrSet scene_attributes(const SceneDesc& scene);
 
-// Particles the scene places before the first step (bodies and generators).
+/// Particles the scene places before the first step (bodies and generators).
 std::size_t placed_particles(const SceneDesc& scene);
 
 }  // namespace partix

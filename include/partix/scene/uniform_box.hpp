@@ -8,8 +8,8 @@
 
 namespace partix {
 
-// `count` particles uniform in a box with speed `speed` in uniformly random
-// directions (in the x-y plane at the box's mid z for 2D), plus `velocity`.
+/// `count` particles uniform in a box with speed `speed` in uniformly random
+/// directions (in the x-y plane at the box's mid z for 2D), plus `velocity`.
 struct UniformBoxDesc {
   static constexpr std::string_view kType = "uniform_box";
   std::int64_t count = 1000;

@@ -1,6 +1,7 @@
 #pragma once
-// The reference every neighbour structure is tested against: all pairs, in
-// index order, with exactly the rule of neighbor_types.hpp. O(n) per query.
+/// \file
+/// The reference every neighbour structure is tested against: all pairs, in
+/// index order, with exactly the rule of neighbor_types.hpp. O(n) per query.
 #include <algorithm>
 #include <cstdint>
 #include <tuple>
@@ -20,7 +21,7 @@ void brute_force_radius(const PointsView& p, std::size_t i, double r, const Peri
   }
 }
 
-// The k nearest of i, in (d2, j) order.
+/// The k nearest of i, in (d2, j) order.
 template <class F>
 void brute_force_nearest(const PointsView& p, std::size_t i, int k, const PeriodicBox& box, F&& f) {
   std::vector<std::pair<double, std::uint32_t>> all;

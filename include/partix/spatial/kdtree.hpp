@@ -1,19 +1,20 @@
 #pragma once
-// k-d tree: nanoflann (1.4.x API) over the store's SoA position blocks
-// through a dataset adaptor, so the tree holds only its index permutation
-// and nodes, never a copy of the coordinates.
-//
-// nanoflann's own result sets keep only points strictly closer than the
-// worst distance, and its metric is evaluated in its own order; partix's
-// result sets below take every candidate nanoflann proposes under a
-// slightly widened bound, then decide membership with the exact rule of
-// neighbor_types.hpp (d2 <= r2, ties by index), computed from the state
-// asked for. That keeps the tree's answers identical to the grid's and to
-// brute force, ties at exactly r included.
-//
-// Periodic axes: positions must lie inside the box (System wraps them);
-// a query near a face also searches the images of the query point shifted
-// by one box length across that face.
+/// \file
+/// k-d tree: nanoflann (1.4.x API) over the store's SoA position blocks
+/// through a dataset adaptor, so the tree holds only its index permutation
+/// and nodes, never a copy of the coordinates.
+///
+/// nanoflann's own result sets keep only points strictly closer than the
+/// worst distance, and its metric is evaluated in its own order; partix's
+/// result sets below take every candidate nanoflann proposes under a
+/// slightly widened bound, then decide membership with the exact rule of
+/// neighbor_types.hpp (d2 <= r2, ties by index), computed from the state
+/// asked for. That keeps the tree's answers identical to the grid's and to
+/// brute force, ties at exactly r included.
+///
+/// Periodic axes: positions must lie inside the box (System wraps them);
+/// a query near a face also searches the images of the query point shifted
+/// by one box length across that face.
 #include <nanoflann.hpp>
 
 #include <algorithm>
@@ -28,8 +29,8 @@
 
 namespace partix {
 
-// The dataset adaptor nanoflann reads points through: component c of point
-// i is at x[c*stride + i], straight out of the store.
+/// The dataset adaptor nanoflann reads points through: component c of point
+/// i is at x[c*stride + i], straight out of the store.
 struct SoaCloud {
   PointsView p{};
   std::size_t kdtree_get_point_count() const { return p.n; }
@@ -45,8 +46,8 @@ using KdIndex = nanoflann::KDTreeSingleIndexAdaptor<KdMetric, SoaCloud, 3, std::
 
 namespace detail {
 
-// Widens a squared bound so that nanoflann's strict "dist < worst" and its
-// own rounding never drop a point the exact rule keeps.
+/// Widens a squared bound so that nanoflann's strict "dist < worst" and its
+/// own rounding never drop a point the exact rule keeps.
 inline double widen(double d2) { return std::nextafter(d2 * (1.0 + 1e-12), std::numeric_limits<double>::infinity()); }
 
 }  // namespace detail
@@ -57,9 +58,9 @@ class KdTree {
   KdTree(const KdTree&) = delete;  // nanoflann holds a reference to cloud_
   KdTree& operator=(const KdTree&) = delete;
 
-  // Builds over p (serial: nanoflann 1.4 has no parallel build). slack
-  // widens every query's pruning bound, so queries stay exact for states
-  // in which no particle has moved more than slack since this build.
+  /// Builds over p (serial: nanoflann 1.4 has no parallel build). slack
+  /// widens every query's pruning bound, so queries stay exact for states
+  /// in which no particle has moved more than slack since this build.
   void build(const PointsView& p, const PeriodicBox& box = {}, double slack = 0.0, std::size_t leaf_size = 10);
 
   template <class F>
@@ -69,12 +70,12 @@ class KdTree {
 
   std::size_t size() const { return cloud_.p.n; }
   const PointsView& points() const { return cloud_.p; }
-  // Bytes of index, nodes and pool (not the coordinates: the store's).
+  /// Bytes of index, nodes and pool (not the coordinates: the store's).
   std::size_t bytes() const { return index_ ? index_->usedMemory(*index_) : 0; }
 
  private:
-  // Box-length shifts of the query point to search: 0 always, +-L across
-  // faces within reach of the query.
+  /// Box-length shifts of the query point to search: 0 always, +-L across
+  /// faces within reach of the query.
   int image_shifts(const double q[3], double reach, double out[27][3]) const;
 
   SoaCloud cloud_{};
@@ -87,8 +88,8 @@ class KdTree {
 
 namespace detail {
 
-// Radius result set: forwards every exact hit to the visitor at once (open
-// space), or collects candidates for de-duplication (periodic images).
+/// Radius result set: forwards every exact hit to the visitor at once (open
+/// space), or collects candidates for de-duplication (periodic images).
 template <class F>
 struct KdRadiusSet {
   const PointsView& s;
@@ -112,13 +113,13 @@ struct KdRadiusSet {
   }
 };
 
-// k-nearest result set ordered by (d2, j); one set spans all images, so a
-// point found twice is kept once.
+/// k-nearest result set ordered by (d2, j); one set spans all images, so a
+/// point found twice is kept once.
 struct KdNearestSet {
   const PointsView& s;
   std::size_t self;
   const PeriodicBox& box;
-  double slack;  // room for states moved since the build
+  double slack;  ///< room for states moved since the build
   std::vector<std::pair<double, std::uint32_t>>& best;
   std::size_t k;
   bool full() const { return best.size() == k; }
@@ -160,7 +161,7 @@ void KdTree::for_each_neighbor(const PointsView& s, std::size_t i, double r, F&&
     detail::KdRadiusSet<F> set{s, i, r * r, detail::widen(reach * reach), box_, f, &cand};
     index_->findNeighbors(set, qs, nanoflann::SearchParams(32, 0.0f, false));
   }
-  // A box shorter than two radii lets one point answer from two images.
+  /// A box shorter than two radii lets one point answer from two images.
   std::sort(cand.begin(), cand.end());
   cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
   for (std::uint32_t j : cand) {
@@ -178,7 +179,7 @@ void KdTree::for_each_nearest(const PointsView& s, std::size_t i, int k, F&& f) 
   detail::KdNearestSet set{s, i, box_, slack_, best, static_cast<std::size_t>(k)};
   index_->findNeighbors(set, q, nanoflann::SearchParams(32, 0.0f, false));
   if (box_.any() && best.size() == static_cast<std::size_t>(k)) {
-    // Images within the current k-th distance of the query can only improve it.
+    /// Images within the current k-th distance of the query can only improve it.
     double shifts[27][3];
     const int m = image_shifts(q, std::sqrt(set.worstDist()), shifts);
     for (int a = 1; a < m; ++a) {

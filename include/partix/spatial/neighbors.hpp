@@ -1,21 +1,22 @@
 #pragma once
-// The one neighbour interface kernels call. Whichever structure answers
-// (uniform grid, k-d tree, or a cached Verlet list over the grid), a kernel
-// asks the same two questions, for particle i of the state it was given:
-//
-//   nb.for_each(points, i, r, f);          // every j != i with d2 <= r*r
-//   nb.for_each_nearest(points, i, k, f);  // the k nearest by (d2, j)
-//
-// and f(j, dx, dy, dz, d2) is called once per neighbour, d = x_j - x_i
-// (minimum image on periodic axes; rule in neighbor_types.hpp). f is a
-// template argument inlined into the structure's loop: the only dispatch
-// is one switch per query, never a virtual call per pair.
-//
-// Answers are exact for the positions of the last update() and for any
-// state in which no particle has moved more than `skin` since (integrator
-// stages, with NeighborDesc::skin set); with skin 0 a stage at moved
-// positions sees the pairs of the step's start, measured at its own
-// positions.
+/// \file
+/// The one neighbour interface kernels call. Whichever structure answers
+/// (uniform grid, k-d tree, or a cached Verlet list over the grid), a kernel
+/// asks the same two questions, for particle i of the state it was given:
+///
+///   nb.for_each(points, i, r, f);          // every j != i with d2 <= r*r
+///   nb.for_each_nearest(points, i, k, f);  // the k nearest by (d2, j)
+///
+/// and f(j, dx, dy, dz, d2) is called once per neighbour, d = x_j - x_i
+/// (minimum image on periodic axes; rule in neighbor_types.hpp). f is a
+/// template argument inlined into the structure's loop: the only dispatch
+/// is one switch per query, never a virtual call per pair.
+///
+/// Answers are exact for the positions of the last update() and for any
+/// state in which no particle has moved more than `skin` since (integrator
+/// stages, with NeighborDesc::skin set); with skin 0 a stage at moved
+/// positions sees the pairs of the step's start, measured at its own
+/// positions.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -31,8 +32,8 @@ namespace partix {
 
 class Neighbors {
  public:
-  // prefer_kdtree: some kernel declared Spatial::KdTree. Throws
-  // std::invalid_argument when the choice cannot answer the needs.
+  /// prefer_kdtree: some kernel declared Spatial::KdTree. Throws
+  /// std::invalid_argument when the choice cannot answer the needs.
   Neighbors(const NeighborDesc& desc, const NeighborNeeds& needs, bool prefer_kdtree);
 
   NeighborMethod method() const { return method_; }
@@ -41,11 +42,11 @@ class Neighbors {
   const NeighborNeeds& needs() const { return needs_; }
   const NeighborDesc& desc() const { return desc_; }
 
-  // Brings the structure up to date with p (the store's positions):
-  // rebuilt when forced, when the store moved or resized, or when stale
-  // under the skin policy. Returns whether it rebuilt.
+  /// Brings the structure up to date with p (the store's positions):
+  /// rebuilt when forced, when the store moved or resized, or when stale
+  /// under the skin policy. Returns whether it rebuilt.
   bool update(const PointsView& p, bool force);
-  // Permutation into cell order (new i = old perm[i]) for p.
+  /// Permutation into cell order (new i = old perm[i]) for p.
   std::vector<std::uint32_t> cell_order(const PointsView& p);
 
   template <class F>
@@ -58,7 +59,7 @@ class Neighbors {
       kdtree_->for_each_neighbor(s, i, r, f);
   }
 
-  // Only where some kernel declared k > 0 (the k-d tree is then built).
+  /// Only where some kernel declared k > 0 (the k-d tree is then built).
   template <class F>
   void for_each_nearest(const PointsView& s, std::size_t i, int k, F&& f) const {
     kdtree_->for_each_nearest(s, i, k, f);
@@ -66,9 +67,9 @@ class Neighbors {
 
   const UniformGrid& grid() const { return grid_; }
   std::int64_t builds() const { return builds_; }
-  // Bytes held by the structures, per particle of the last update.
+  /// Bytes held by the structures, per particle of the last update.
   double bytes_per_particle() const;
-  // One line for `partix info`: structure, why, memory.
+  /// One line for `partix info`: structure, why, memory.
   std::string describe() const;
 
  private:
@@ -84,7 +85,7 @@ class Neighbors {
   std::unique_ptr<KdTree> kdtree_{};
   VerletList verlet_{};
   PointsView built_{};
-  std::vector<double> x0_{};  // k-d tree with a skin: positions at its build
+  std::vector<double> x0_{};  ///< k-d tree with a skin: positions at its build
   std::int64_t builds_ = 0;
 };
 

@@ -1,9 +1,10 @@
 #pragma once
-// Cached (Verlet) neighbour list, as LAMMPS and HOOMD-blue keep one: the
-// candidates of each particle within r + skin, found once through the grid
-// and reused until some particle has moved more than skin / 2 since (then
-// no pair can have closed from beyond r + skin to within r). Each query
-// still applies the exact rule (d2 <= r2) to the positions asked for.
+/// \file
+/// Cached (Verlet) neighbour list, as LAMMPS and HOOMD-blue keep one: the
+/// candidates of each particle within r + skin, found once through the grid
+/// and reused until some particle has moved more than skin / 2 since (then
+/// no pair can have closed from beyond r + skin to within r). Each query
+/// still applies the exact rule (d2 <= r2) to the positions asked for.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -15,10 +16,10 @@ namespace partix {
 
 class VerletList {
  public:
-  // grid must have been built over p with cells of at least r + skin.
+  /// grid must have been built over p with cells of at least r + skin.
   void build(const UniformGrid& grid, const PointsView& p, double r, double skin, const PeriodicBox& box);
-  // True when some particle of p has moved more than skin / 2 since the
-  // build (minimum image on wrapped axes), or the particle count changed.
+  /// True when some particle of p has moved more than skin / 2 since the
+  /// build (minimum image on wrapped axes), or the particle count changed.
   bool stale(const PointsView& p) const;
 
   template <class F>
@@ -36,9 +37,9 @@ class VerletList {
   std::size_t bytes() const { return 8 * offset_.capacity() + 4 * list_.capacity() + 8 * x0_.capacity(); }
 
  private:
-  std::vector<std::size_t> offset_{};  // list_ range of each particle
-  std::vector<std::uint32_t> list_{};  // candidates, each particle's in the grid's visiting order
-  std::vector<double> x0_{};           // positions at the build, 3 blocks of n
+  std::vector<std::size_t> offset_{};  ///< list_ range of each particle
+  std::vector<std::uint32_t> list_{};  ///< candidates, each particle's in the grid's visiting order
+  std::vector<double> x0_{};           ///< positions at the build, 3 blocks of n
   double skin_ = 0.0;
   PeriodicBox box_{};
 };

@@ -1,5 +1,6 @@
 #pragma once
-// Wall time per named phase or kernel, for `partix run --profile`.
+/// \file
+/// Wall time per named phase or kernel, for `partix run --profile`.
 #include <chrono>
 #include <cstdint>
 #include <string>
@@ -18,18 +19,18 @@ class Profile {
   void record(std::string_view name, double seconds);
   const std::vector<Entry>& entries() const { return entries_; }
   const Entry* find(std::string_view name) const;
-  // Timing costs two clock reads per phase and per kernel evaluation (~40%
-  // of a step for a one-body problem); hosts and benchmarks that do not
-  // read the profile switch it off.
+  /// Timing costs two clock reads per phase and per kernel evaluation (~40%
+  /// of a step for a one-body problem); hosts and benchmarks that do not
+  /// read the profile switch it off.
   void set_enabled(bool on) { enabled_ = on; }
   bool enabled() const { return enabled_; }
 
  private:
   bool enabled_ = true;
-  std::vector<Entry> entries_;  // in first-recorded order: phases, then kernels
+  std::vector<Entry> entries_;  ///< in first-recorded order: phases, then kernels
 };
 
-// Records the lifetime of the scope under a name.
+/// Records the lifetime of the scope under a name.
 class ScopedTimer {
  public:
   ScopedTimer(Profile& p, std::string_view name)
