@@ -22,12 +22,14 @@ add_executable(partix_tests
   test_neighbors.cpp
   test_neighbors_system.cpp
   test_plugins.cpp
+  test_docs.cpp
   test_rollback.cpp
 )
 target_link_libraries(partix_tests PRIVATE partix_scene GTest::gtest_main partix_flags)
 target_compile_definitions(partix_tests PRIVATE
   PARTIX_EXE="$<TARGET_FILE:partix_cli>"
-  PARTIX_SCENES="${PROJECT_SOURCE_DIR}/scenes")
+  PARTIX_SCENES="${PROJECT_SOURCE_DIR}/scenes"
+  PARTIX_README="${PROJECT_SOURCE_DIR}/README.md")
 add_dependencies(partix_tests partix_cli)
 if(PARTIX_SANITIZE)
   # Sanitizers slow the long physics tests tenfold: they run at reduced size.
