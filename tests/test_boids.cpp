@@ -127,15 +127,23 @@ double mean_polarisation(double noise, std::int64_t n, int steps) {
 TEST(Boids, NoiseDisordersAndMaximumNoiseGivesOneOverSqrtN) {
   const std::int64_t n = 400;
   const int steps = 300 / kScale;
+  // Polarisation falls with noise through the ordered phase (the
+  // transition of this flock lies between 0.1 and 0.2: 1.00, 0.84, 0.11 at
+  // full length) ...
   double last = 2.0;
-  for (double eta : {0.0, 0.2, 0.4, 1.0}) {
+  for (double eta : {0.0, 0.1, 0.2}) {
     const double p = mean_polarisation(eta, n, steps);
     EXPECT_LT(p, last) << "noise " << eta;
     last = p;
   }
+  // ... and past it headings are random: about 1/sqrt(N) whatever the
+  // noise (the time average still fluctuates, so no order among these).
   const double random = 1.0 / std::sqrt(static_cast<double>(n));
-  EXPECT_GT(last, 0.5 * random);
-  EXPECT_LT(last, 2.0 * random);
+  for (double eta : {0.4, 1.0}) {
+    const double p = mean_polarisation(eta, n, steps);
+    EXPECT_GT(p, 0.5 * random) << "noise " << eta;
+    EXPECT_LT(p, 2.0 * random) << "noise " << eta;
+  }
 }
 
 // Builds a system of explicit agents and evaluates the boids accelerations.

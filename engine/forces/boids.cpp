@@ -93,7 +93,7 @@ bool Boids::constrain(ParticleStore& store, std::int64_t step) const {
     for (std::size_t i = b; i < e; ++i) {
       double u[3] = {v[i], v[st + i], d_.dimensions == 2 ? 0.0 : v[2 * st + i]};
       double speed = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-      CounterRng rng(d_.seed, static_cast<std::uint64_t>(step), ids[i]);
+      Rng rng(d_.seed, rng_stream(RngDomain::Noise, static_cast<std::uint64_t>(step)), ids[i]);
       if (speed == 0.0) {
         if (d_.min_speed <= 0.0) continue;  // resting is allowed: nothing to do
         // A stopped agent that must move has no heading: give it a seeded one.

@@ -81,7 +81,7 @@ std::unique_ptr<System> build_system(const SceneDesc& s) {
   for (const BodyDesc& b : s.bodies) place.place(b.position, b.velocity, b.mass, b.radius, b.pinned);
   for (std::size_t k = 0; k < s.generators.size(); ++k) {
     // Each generator draws from its own streams of the scene seed.
-    place.stream = 1000 + 64 * k;
+    place.stream = rng_stream(RngDomain::Generator, 64 * k);
     s.generators[k].place(place);
   }
   const AttrSet placed = sys->store().attributes();

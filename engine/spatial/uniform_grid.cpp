@@ -8,10 +8,18 @@
 
 #include "bounding_box.hpp"
 #include "partix/core/parallel.hpp"
-#include "partix/core/rng.hpp"
 
 namespace partix {
 namespace {
+
+// The finaliser of splitmix64 (Steele, Lea & Flood 2014) as a hash of cell
+// coordinates: cheap, and every input bit reaches every output bit.
+constexpr std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
 
 // Cells a hair wider than asked: floor() of positions near a boundary may
 // round either way, and a cell narrower than the cutoff by one ulp could

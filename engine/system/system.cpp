@@ -45,7 +45,7 @@ std::size_t System::add_particles(const ParticleArrays& a) {
 void System::add_emitter(const EmitterDesc& e) {
   store_.allocate(Attr::Age);
   store_.allocate(Attr::Lifetime);
-  emitters_.emplace_back(e, desc_.seed, emitters_.size());
+  emitters_.emplace_back(e, desc_.seed, rng_stream(RngDomain::Emitter, emitters_.size()));
 }
 
 template <class F>
