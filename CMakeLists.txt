@@ -32,6 +32,9 @@ include(PartixWarnings)
 find_package(TBB REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nanoflann REQUIRED)
+# Random123 (header-only, no CMake package): its Philox generator is in a
+# public header (core/rng.hpp).
+find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 find_package(tomlplusplus REQUIRED)
 
 add_subdirectory(engine)

@@ -10,7 +10,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake ninja-build pkg-config libtbb-dev libeigen3-dev libnanoflann-dev
-          libbenchmark-dev libgtest-dev libtomlplusplus-dev libcli11-dev doxygen)
+          libbenchmark-dev libgtest-dev libtomlplusplus-dev libcli11-dev doxygen librandom123-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -22,6 +22,7 @@ partix_collect_plugins(partix register_engine_plugins ${CMAKE_CURRENT_BINARY_DIR
 target_include_directories(partix PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(partix SYSTEM PUBLIC $<BUILD_INTERFACE:${RANDOM123_INCLUDE_DIR}>)
 target_link_libraries(partix
   PUBLIC TBB::tbb nanoflann::nanoflann
   PRIVATE Eigen3::Eigen $<BUILD_INTERFACE:partix_flags>)
