@@ -23,67 +23,8 @@ struct Candidates {
     if (x.size() >= k) return;
     for (auto* v : {&x, &y, &z, &vx, &vy, &vz}) v->resize(std::max(k, 2 * v->size()));
   }
+  CandidateView view() const { return {x.data(), y.data(), z.data(), vx.data(), vy.data(), vz.data(), n}; }
 };
-
-// Sums over contiguous candidates: the radius and field-of-view tests are
-// lane masks combined with & (no branches), so the loop vectorises, and its
-// reduction order is fixed at compile time (thread-independent). The agent
-// itself is among the candidates (its own cell) and always passes the
-// tests (d = 0): its unit of count and its velocity are taken back after
-// the loop, which keeps index comparisons out of the vector loop.
-enum class Fov { Off, Front, Wide };
-
-template <Fov kFov>
-void sum_lanes(const RuleParams& p, const double xi[3], const double vi[3], double c2v2, const double* X,
-               const double* Y, const double* Z, const double* VX, const double* VY, const double* VZ, std::size_t n,
-               RuleSums& out) {
-  const double r2 = p.r2, rs2 = p.rs2, x0 = xi[0], x1 = xi[1], x2 = xi[2], u0 = vi[0], u1 = vi[1], u2 = vi[2];
-  double cnt = 0, v0 = 0, v1 = 0, v2 = 0, d0 = 0, d1 = 0, d2s = 0, s0 = 0, s1 = 0, s2 = 0;
-#pragma omp simd reduction(+ : cnt, v0, v1, v2, d0, d1, d2s, s0, s1, s2)
-  for (std::size_t k = 0; k < n; ++k) {
-    const double dx = X[k] - x0, dy = Y[k] - x1, dz = Z[k] - x2;
-    const double dd = (dx * dx + dy * dy) + dz * dz;
-    // Masks as 0/1 doubles (selects, not branches: the loop vectorises).
-    double w = dd <= r2 ? 1.0 : 0.0;
-    if constexpr (kFov != Fov::Off) {
-      const double dot = u0 * dx + u1 * dy + u2 * dz;
-      const double lhs = dot * dot, rhs = c2v2 * dd;
-      const double ahead = dot >= 0.0 ? 1.0 : 0.0;
-      const double within = lhs >= rhs ? 1.0 : 0.0;
-      const double beyond = lhs > rhs ? 1.0 : 0.0;
-      if constexpr (kFov == Fov::Front)
-        w *= ahead * within;
-      else
-        w *= 1.0 - (1.0 - ahead) * beyond;
-    }
-    const double near = dd < rs2 ? w : 0.0;
-    const double close = dd > 0.0 ? near : 0.0;
-    const double inv = close / (close > 0.0 ? dd : 1.0);
-    cnt += w;
-    v0 += w * VX[k], v1 += w * VY[k], v2 += w * VZ[k];
-    d0 += w * dx, d1 += w * dy, d2s += w * dz;
-    s0 -= dx * inv, s1 -= dy * inv, s2 -= dz * inv;
-  }
-  out.count += cnt - 1.0;
-  out.v[0] += v0 - u0, out.v[1] += v1 - u1, out.v[2] += v2 - u2;
-  out.d[0] += d0, out.d[1] += d1, out.d[2] += d2s;
-  out.sep[0] += s0, out.sep[1] += s1, out.sep[2] += s2;
-}
-
-// The field-of-view mode is a template argument, so each loop is
-// branch-free and vectorises on its own.
-void sum_candidates(const RuleParams& p, const double xi[3], const double vi[3], const double* X, const double* Y,
-                    const double* Z, const double* VX, const double* VY, const double* VZ, std::size_t n,
-                    RuleSums& out) {
-  const double speed2 = vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2];
-  const double c2v2 = p.c2 * speed2;
-  if (!(p.fov && speed2 > 0.0))
-    sum_lanes<Fov::Off>(p, xi, vi, c2v2, X, Y, Z, VX, VY, VZ, n, out);
-  else if (p.front_only)
-    sum_lanes<Fov::Front>(p, xi, vi, c2v2, X, Y, Z, VX, VY, VZ, n, out);
-  else
-    sum_lanes<Fov::Wide>(p, xi, vi, c2v2, X, Y, Z, VX, VY, VZ, n, out);
-}
 
 // Neighbouring cell indices of one axis with the image shift (in box
 // lengths) a periodic wrap implies; false where the axis cannot be batched.
@@ -158,8 +99,7 @@ bool boids_by_cells(const BoidsDesc& d, const ForceState& s, double* a) {
         const double xi[3] = {x[i], x[st + i], x[2 * st + i]};
         const double vi[3] = {v[i], v[st + i], v[2 * st + i]};
         RuleSums m;
-        sum_candidates(rp, xi, vi, cand.x.data(), cand.y.data(), cand.z.data(), cand.vx.data(), cand.vy.data(),
-                       cand.vz.data(), cand.n, m);
+        sum_candidates<simd::Native<double>>(rp, xi, vi, cand.view(), m);
         double steer[3];
         finish_steering(d, xi, vi, m, steer);
         for (int c = 0; c < 3; ++c) a[c * st + i] += steer[c];

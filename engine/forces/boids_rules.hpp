@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "../core/simd.hpp"
 #include "partix/forces/boids.hpp"
 
 namespace partix::detail {
@@ -72,6 +73,105 @@ inline void finish_steering(const BoidsDesc& d, const double xi[3], const double
       if (xi[c] > hi) steer[c] -= d.wall_strength * (xi[c] - hi);
     }
   if (d.dimensions == 2) steer[2] = 0.0;
+}
+
+// Contiguous candidates (structure of arrays), as the cell-batched path
+// copies them.
+struct CandidateView {
+  const double *x, *y, *z, *vx, *vy, *vz;
+  std::size_t n;
+};
+
+enum class Fov { Off, Front, Wide };
+
+// The rules on V::kLanes candidates at a time, branch-free: the radius and
+// field-of-view tests are lane masks, and a candidate's weight (1 or 0) is
+// selected by them. Products with a 0/1 weight are exact, so fused or not
+// they give the same bits; dd and dot are fused as
+// fma(z, z, fma(x, x, y * y)), the grouping the compiler chose when this
+// was a `#pragma omp simd` loop (so the rewrite kept its results).
+template <Fov kFov, class V>
+struct RuleLanes {
+  static constexpr int kSums = 10;  // count, v[3], d[3], sep[3]
+  V sum[kSums] = {V::zero(), V::zero(), V::zero(), V::zero(), V::zero(),
+                  V::zero(), V::zero(), V::zero(), V::zero(), V::zero()};
+  V x0, x1, x2, u0, u1, u2, r2, rs2, c2v2;
+
+  RuleLanes(const RuleParams& p, const double xi[3], const double vi[3], double c2v2_)
+      : x0(V::set1(xi[0])),
+        x1(V::set1(xi[1])),
+        x2(V::set1(xi[2])),
+        u0(V::set1(vi[0])),
+        u1(V::set1(vi[1])),
+        u2(V::set1(vi[2])),
+        r2(V::set1(p.r2)),
+        rs2(V::set1(p.rs2)),
+        c2v2(V::set1(c2v2_)) {}
+
+  void add(const CandidateView& c, std::size_t k) {
+    const V zero = V::zero(), dx = V::load(c.x + k) - x0, dy = V::load(c.y + k) - x1, dz = V::load(c.z + k) - x2;
+    const V dd = fma(dz, dz, fma(dx, dx, dy * dy));
+    auto seen = dd <= r2;
+    if constexpr (kFov != Fov::Off) {
+      const V dot = fma(u2, dz, fma(u0, dx, u1 * dy)), lhs = dot * dot, rhs = c2v2 * dd;
+      if constexpr (kFov == Fov::Front)
+        seen = seen & (dot >= zero) & (lhs >= rhs);
+      else
+        seen = seen & ((dot >= zero) | !(lhs > rhs));
+    }
+    const V w = select(seen, V::set1(1.0), zero);
+    // Coincident agents (dd = 0, the agent itself among them) push with no
+    // defined direction: left out of separation.
+    const V inv = select(seen & (dd < rs2) & (dd > zero), V::set1(1.0) / dd, zero);
+    sum[0] = sum[0] + w;
+    sum[1] = fma(w, V::load(c.vx + k), sum[1]);
+    sum[2] = fma(w, V::load(c.vy + k), sum[2]);
+    sum[3] = fma(w, V::load(c.vz + k), sum[3]);
+    sum[4] = fma(w, dx, sum[4]), sum[5] = fma(w, dy, sum[5]), sum[6] = fma(w, dz, sum[6]);
+    sum[7] = fnma(dx, inv, sum[7]), sum[8] = fnma(dy, inv, sum[8]), sum[9] = fnma(dz, inv, sum[9]);
+  }
+};
+
+// Whole blocks in V's lanes, the remainder (< V::kLanes) one at a time
+// into lane 0, then the lanes added in order: again the order of the
+// compiler's vectorised loop this replaced. Fixed at compile time, so the
+// sums do not depend on the thread count.
+template <Fov kFov, class V>
+void sum_lanes(const RuleParams& p, const double xi[3], const double vi[3], double c2v2, const CandidateView& c,
+               double total[]) {
+  constexpr int kSums = RuleLanes<kFov, V>::kSums;
+  RuleLanes<kFov, V> wide(p, xi, vi, c2v2);
+  std::size_t k = 0;
+  for (; k + V::kLanes <= c.n; k += V::kLanes) wide.add(c, k);
+  double lanes[kSums][V::kLanes];
+  RuleLanes<kFov, simd::Scalar<double>> rest(p, xi, vi, c2v2);
+  for (int s = 0; s < kSums; ++s) wide.sum[s].store(lanes[s]), rest.sum[s] = {lanes[s][0]};
+  for (; k < c.n; ++k) rest.add(c, k);
+  for (int s = 0; s < kSums; ++s) {
+    total[s] = rest.sum[s].v;
+    for (std::size_t l = 1; l < V::kLanes; ++l) total[s] += lanes[s][l];
+  }
+}
+
+// Adds the rules' sums over the candidates to out. The agent itself is
+// among them (its own cell) and passes every test (d = 0): its unit of
+// count and its velocity are taken back after the loop, which keeps index
+// comparisons out of the vector loop. The field-of-view mode is a template
+// argument, so each loop is branch-free.
+template <class V>
+void sum_candidates(const RuleParams& p, const double xi[3], const double vi[3], const CandidateView& c,
+                    RuleSums& out) {
+  const double speed2 = vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2];
+  const double c2v2 = p.c2 * speed2;
+  double t[10];
+  if (!(p.fov && speed2 > 0.0))
+    sum_lanes<Fov::Off, V>(p, xi, vi, c2v2, c, t);
+  else if (p.front_only)
+    sum_lanes<Fov::Front, V>(p, xi, vi, c2v2, c, t);
+  else
+    sum_lanes<Fov::Wide, V>(p, xi, vi, c2v2, c, t);
+  out.count += t[0] - 1.0;
+  for (int k = 0; k < 3; ++k) out.v[k] += t[1 + k] - vi[k], out.d[k] += t[4 + k], out.sep[k] += t[7 + k];
 }
 
 bool boids_by_cells(const BoidsDesc& d, const ForceState& s, double* a);

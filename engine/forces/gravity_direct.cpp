@@ -63,6 +63,8 @@ std::string gravity_number(double v) {
 std::string gravity_precision() {
 #if defined(__AVX512F__)
   return "double precision (AVX-512: rsqrt14 + two Newton steps)";
+#elif defined(__AVX2__) && defined(__FMA__)
+  return "double precision (AVX2: sqrt and division)";
 #else
   return "double precision (scalar sqrt)";
 #endif
