@@ -2,6 +2,13 @@
 # the library, the program, tests and benchmarks build the same way.
 add_library(partix_flags INTERFACE)
 target_compile_options(partix_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
+# No implicit FMA contraction. GCC 12 contracts a*b + c by default even with
+# -std=c++20 (Clang too, at -ffp-contract=on), and differently in the
+# vectorised and scalar versions of a loop: diagnostics sums then differed
+# from run to run at 2 threads, as blocks fell on either version. With it
+# off, vector and scalar paths agree bit for bit and results stop depending
+# on compiler and flags. Explicit fma (engine/core/simd.hpp) still fuses.
+target_compile_options(partix_flags INTERFACE -ffp-contract=off)
 if(PARTIX_WERROR)
   target_compile_options(partix_flags INTERFACE -Werror)
 endif()
