@@ -21,8 +21,12 @@ add_executable(partix_tests
   test_boids.cpp
   test_neighbors.cpp
   test_neighbors_system.cpp
+  test_simd.cpp
 )
 target_link_libraries(partix_tests PRIVATE partix GTest::gtest_main partix_flags)
+# test_simd compares the back ends of engine/core/simd.hpp through the
+# engine's private kernel headers.
+target_include_directories(partix_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine)
 target_compile_definitions(partix_tests PRIVATE
   PARTIX_EXE="$<TARGET_FILE:partix_cli>"
   PARTIX_SCENES="${PROJECT_SOURCE_DIR}/scenes")

@@ -17,7 +17,6 @@
 //   depend on threads or on where a block starts.
 #include <cmath>
 #include <cstddef>
-#include <cstring>
 
 #if defined(__AVX2__) || defined(__AVX512F__)
 #include <immintrin.h>
@@ -30,6 +29,14 @@ struct Full {};
 
 template <class V>
 using Elem = typename V::value_type;
+
+// Whether the target has FMA instructions (GCC's -mavx512f alone does not
+// define __FMA__, yet has them).
+#if defined(__FMA__) || defined(__AVX512F__) || defined(__ARM_FEATURE_FMA)
+inline constexpr bool kFused = true;
+#else
+inline constexpr bool kFused = false;
+#endif
 
 template <class T>
 struct Scalar {
@@ -54,15 +61,9 @@ struct Scalar {
   friend Scalar operator-(Scalar a, Scalar b) { return {a.v - b.v}; }
   friend Scalar operator*(Scalar a, Scalar b) { return {a.v * b.v}; }
   friend Scalar operator/(Scalar a, Scalar b) { return {a.v / b.v}; }
-#if defined(__FMA__) || defined(__ARM_FEATURE_FMA)
-  friend Scalar fma(Scalar a, Scalar b, Scalar c) { return {std::fma(a.v, b.v, c.v)}; }
-  friend Scalar fnma(Scalar a, Scalar b, Scalar c) { return {std::fma(-a.v, b.v, c.v)}; }
-  friend Scalar fms(Scalar a, Scalar b, Scalar c) { return {std::fma(a.v, b.v, -c.v)}; }
-#else
-  friend Scalar fma(Scalar a, Scalar b, Scalar c) { return {a.v * b.v + c.v}; }
-  friend Scalar fnma(Scalar a, Scalar b, Scalar c) { return {c.v - a.v * b.v}; }
-  friend Scalar fms(Scalar a, Scalar b, Scalar c) { return {a.v * b.v - c.v}; }
-#endif
+  friend Scalar fma(Scalar a, Scalar b, Scalar c) { return {kFused ? std::fma(a.v, b.v, c.v) : a.v * b.v + c.v}; }
+  friend Scalar fnma(Scalar a, Scalar b, Scalar c) { return {kFused ? std::fma(-a.v, b.v, c.v) : c.v - a.v * b.v}; }
+  friend Scalar fms(Scalar a, Scalar b, Scalar c) { return {kFused ? std::fma(a.v, b.v, -c.v) : a.v * b.v - c.v}; }
   friend Mask operator<(Scalar a, Scalar b) { return {a.v < b.v}; }
   friend Mask operator<=(Scalar a, Scalar b) { return {a.v <= b.v}; }
   friend Mask operator>(Scalar a, Scalar b) { return {a.v > b.v}; }
