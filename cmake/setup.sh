@@ -4,13 +4,22 @@
 #   bash cmake/setup.sh test                             build, then the whole test suite
 # Installs missing Debian packages (as root, or through sudo), configures
 # and builds Release in build/. PARTIX_SANITIZE=address,undefined (or
-# thread) builds that configuration in build-<name>/ instead. CI=true turns
-# warnings into errors.
+# thread) builds that configuration in build-<name>/ instead.
+# PARTIX_COMPILER=clang builds with clang++ in build-clang/ (or
+# build-clang-<name>/). CI=true turns warnings into errors.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake ninja-build pkg-config libtbb-dev libeigen3-dev libnanoflann-dev
           libbenchmark-dev libgtest-dev libtomlplusplus-dev libcli11-dev)
+# gcc leaves the compiler to CMake (CXX, else c++), as before.
+compiler="${PARTIX_COMPILER:-gcc}"
+compiler_args=()
+case "$compiler" in
+  gcc) prefix=build ;;
+  clang) prefix=build-clang compiler_args=(-DCMAKE_CXX_COMPILER=clang++) packages+=(clang) ;;
+  *) echo "partix setup: PARTIX_COMPILER must be gcc or clang, not '$compiler'" >&2; exit 64 ;;
+esac
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -24,15 +33,15 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 sanitize="${PARTIX_SANITIZE:-}"
-build=build
+build=$prefix
 build_type=Release
 if [ -n "$sanitize" ]; then
-  build="build-${sanitize//,/-}"
+  build="$prefix-${sanitize//,/-}"
   build_type=RelWithDebInfo
 fi
 werror=OFF
 [ "${CI:-}" = "true" ] && werror=ON
-cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE="$build_type" -DPARTIX_WERROR="$werror" \
+cmake -S . -B "$build" -G Ninja "${compiler_args[@]}" -DCMAKE_BUILD_TYPE="$build_type" -DPARTIX_WERROR="$werror" \
   -DPARTIX_SANITIZE="$sanitize" >/dev/null
 cmake --build "$build" -j2
 
