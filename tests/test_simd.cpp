@@ -115,7 +115,7 @@ TYPED_TEST(SimdOps, RsqrtIsRefinedAndZeroWhereNotPositive) {
   using V = TypeParam;
   using T = simd::Elem<V>;
   constexpr std::size_t W = V::kLanes;
-  // A few ulp: the refinements measure 2.2 (double), 3.3 (AVX2 float).
+  // The refinements measure 2.2 u (double) and 3.3 u (AVX2 float).
   const double bound = 8.0 * kU<T>;
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> e(-60.0, 60.0);

@@ -12,7 +12,9 @@
 //   baseline x86-64 build) it is a*b + c, rounded twice: a software fma
 //   would cost more than the rest of the loop.
 // - load(p, tail(k)) reads only the first k lanes and zeroes the others.
-// - rsqrt(x) is 0 where !(x > 0) (a pair at r = 0 contributes nothing).
+// - rsqrt(x) is 0 where !(x > 0) (a pair at r = 0 contributes nothing),
+//   elsewhere 1/sqrt(x) to a few units of round-off (measured: 2.4e-16
+//   relative in double, 1.3e-7 and 2e-7 in AVX-512's and AVX2's float).
 // - hsum adds the lanes in a fixed order, in double, so a result does not
 //   depend on threads or on where a block starts.
 #include <cmath>
@@ -77,7 +79,7 @@ struct Scalar {
 // squares the relative error.
 template <class V>
 V newton_rsqrt(V y, V h) {
-  return y * fnma(h * y, y, V::set1(typename V::value_type(1.5)));
+  return y * fnma(h * y, y, V::set1(Elem<V>(1.5)));
 }
 
 template <class T>
@@ -293,11 +295,11 @@ using Native = Scalar<T>;
 #endif
 
 template <class V>
-V load(const typename V::value_type* p, Full) {
+V load(const Elem<V>* p, Full) {
   return V::load(p);
 }
 template <class V>
-V load(const typename V::value_type* p, typename V::Mask m) {
+V load(const Elem<V>* p, typename V::Mask m) {
   return V::load(p, m);
 }
 // a where the mask is on, 0 elsewhere.
