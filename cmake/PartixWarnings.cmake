@@ -8,6 +8,13 @@ target_compile_options(partix_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   target_compile_options(partix_flags INTERFACE -Wno-restrict)
 endif()
+# No implicit FMA contraction. GCC 12 contracts a*b + c by default even with
+# -std=c++20 (Clang too, at -ffp-contract=on), and differently in the
+# vectorised and scalar versions of a loop: diagnostics sums then differed
+# from run to run at 2 threads, as blocks fell on either version. With it
+# off, vector and scalar paths agree bit for bit and results stop depending
+# on compiler and flags. Explicit fma (engine/core/simd.hpp) still fuses.
+target_compile_options(partix_flags INTERFACE -ffp-contract=off)
 if(PARTIX_WERROR)
   target_compile_options(partix_flags INTERFACE -Werror)
 endif()

@@ -27,9 +27,6 @@ target_link_libraries(partix
   PUBLIC TBB::tbb nanoflann::nanoflann
   PRIVATE Eigen3::Eigen $<BUILD_INTERFACE:partix_flags>)
 target_compile_features(partix PUBLIC cxx_std_20)
-# The gravity sums are simd reductions (#pragma omp simd): their order is
-# fixed at compile time, so results stay identical for any thread count.
-set_source_files_properties(forces/gravity_direct.cpp forces/gravity_tree.cpp forces/boids_cells.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)
 
 file(GLOB PARTIX_SCENE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/load/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
 list(SORT PARTIX_SCENE_SOURCES)

@@ -24,8 +24,12 @@ add_executable(partix_tests
   test_plugins.cpp
   test_docs.cpp
   test_rollback.cpp
+  test_simd.cpp
 )
 target_link_libraries(partix_tests PRIVATE partix_scene GTest::gtest_main partix_flags)
+# test_simd compares the back ends of engine/core/simd.hpp through the
+# engine's private kernel headers.
+target_include_directories(partix_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine)
 target_compile_definitions(partix_tests PRIVATE
   PARTIX_EXE="$<TARGET_FILE:partix_cli>"
   PARTIX_SCENES="${PROJECT_SOURCE_DIR}/scenes"

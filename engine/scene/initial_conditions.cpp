@@ -173,7 +173,11 @@ ParticleSet sample_plummer(const PlummerDesc& d, double G, std::uint64_t seed, s
         g = q * q * std::pow(1.0 - q * q, 3.5);
       } while (0.1 * rng.uniform() > g);
       const double vesc = std::sqrt(2.0) * std::pow(1.0 + r * r, -0.25);
-      set(p, i, isotropic(rng, a * r), isotropic(rng, vscale * q * vesc), m);
+      // Position first, then velocity: two draws in one call's arguments
+      // would come in an order the compiler picks (GCC and Clang differ).
+      const Vec3 x = isotropic(rng, a * r);
+      const Vec3 v = isotropic(rng, vscale * q * vesc);
+      set(p, i, x, v, m);
     }
   });
   recentre(p, d.center, d.velocity);
