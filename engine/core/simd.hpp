@@ -26,6 +26,14 @@
 
 namespace partix::simd {
 
+// Orders earlier non-temporal stores before anything after (they are
+// weakly ordered on x86).
+inline void fence() {
+#if defined(__AVX2__) || defined(__AVX512F__)
+  _mm_sfence();
+#endif
+}
+
 // The mask of a whole block: loads and selects with it are unmasked.
 struct Full {};
 
@@ -58,6 +66,7 @@ struct Scalar {
   static Scalar load(const T* p, Mask m) { return {m.k ? *p : T(0)}; }
   static Mask tail(std::size_t left) { return {left > 0}; }
   void store(T* p) const { *p = v; }
+  void stream(T* p) const { *p = v; }
 
   friend Scalar operator+(Scalar a, Scalar b) { return {a.v + b.v}; }
   friend Scalar operator-(Scalar a, Scalar b) { return {a.v - b.v}; }
@@ -104,6 +113,8 @@ struct Avx2<double> {
   static Avx2 zero() { return {_mm256_setzero_pd()}; }
   static Avx2 set1(double x) { return {_mm256_set1_pd(x)}; }
   static Avx2 load(const double* p) { return {_mm256_loadu_pd(p)}; }
+  // Non-temporal store (p 32-byte aligned); see Avx512<double>::stream.
+  void stream(double* p) const { _mm256_stream_pd(p, v); }
   static Avx2 load(const double* p, Mask m) { return {_mm256_maskload_pd(p, _mm256_castpd_si256(m.k))}; }
   static Mask tail(std::size_t left) {
     const auto k = static_cast<long long>(left < kLanes ? left : kLanes);
@@ -207,6 +218,9 @@ struct Avx512<double> {
   static Avx512 load(const double* p, Mask m) { return {_mm512_maskz_loadu_pd(m.k, p)}; }
   static Mask tail(std::size_t left) { return {static_cast<__mmask8>(left >= kLanes ? 0xFF : (1u << left) - 1)}; }
   void store(double* p) const { _mm512_storeu_pd(p, v); }
+  // Non-temporal store (p 64-byte aligned): bypasses the cache, and does
+  // not read the line first. Follow a run of them with fence().
+  void stream(double* p) const { _mm512_stream_pd(p, v); }
 
   friend Avx512 operator+(Avx512 a, Avx512 b) { return {_mm512_add_pd(a.v, b.v)}; }
   friend Avx512 operator-(Avx512 a, Avx512 b) { return {_mm512_sub_pd(a.v, b.v)}; }

@@ -9,7 +9,9 @@
 #include "vector_ops.hpp"
 
 namespace partix {
+using detail::at;
 using detail::for_segments;
+using detail::new_state_pass;
 using detail::seg;
 
 namespace detail {
@@ -158,10 +160,10 @@ StepResult EmbeddedRk::step(PhaseSpace& s, bool a_valid, Derivatives& d, double 
       const double* x1 = ws_.get(0, s.len, nbuf);
       const double* v1 = ws_.get(1 + 2 * (S - 1), s.len, nbuf);
       const double* a1 = ws_.get(2 + 2 * (S - 1), s.len, nbuf);
-      for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
-        seg(s.x, b, m) = seg(x1, b, m);
-        seg(s.v, b, m) = seg(v1, b, m);
-        seg(s.a, b, m) = seg(a1, b, m);  // FSAL: the last stage is a(x1, v1)
+      new_state_pass(s.len, s.x != s.x0, [&](std::size_t i, auto put) {
+        put(s.x + i, at(x1, i));
+        put(s.v + i, at(v1, i));
+        put(s.a + i, at(a1, i));  // FSAL: the last stage is a(x1, v1)
       });
       ++counters_.accepted;
       return {true, h, ctl_->limit(h * ctl_->accepted(err))};

@@ -4,14 +4,19 @@
 #include "vector_ops.hpp"
 
 namespace partix {
+using detail::at;
 using detail::for_segments;
+using detail::Lanes;
+using detail::new_state_pass;
 using detail::seg;
+using detail::splat;
 
 StepResult ForwardEuler::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) {
   if (!a_valid) d.accelerations(s.x0, s.v0, t, s.a);
-  for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
-    seg(s.x, b, m) = seg(s.x0, b, m) + dt * seg(s.v0, b, m);
-    seg(s.v, b, m) = seg(s.v0, b, m) + dt * seg(s.a, b, m);
+  const Lanes h = splat(dt);
+  new_state_pass(s.len, s.x != s.x0, [&](std::size_t i, auto put) {
+    put(s.x + i, at(s.x0, i) + h * at(s.v0, i));
+    put(s.v + i, at(s.v0, i) + h * at(s.a, i));
   });
   return {false, dt, dt};
 }
@@ -27,9 +32,10 @@ StepResult Midpoint::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t,
     seg(vm, b, m) = seg(s.v0, b, m) + h2 * seg(s.a, b, m);
   });
   d.accelerations(xm, vm, t + h2, am);
-  for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
-    seg(s.x, b, m) = seg(s.x0, b, m) + dt * seg(vm, b, m);
-    seg(s.v, b, m) = seg(s.v0, b, m) + dt * seg(am, b, m);
+  const Lanes h = splat(dt);
+  new_state_pass(s.len, s.x != s.x0, [&](std::size_t i, auto put) {
+    put(s.x + i, at(s.x0, i) + h * at(vm, i));
+    put(s.v + i, at(s.v0, i) + h * at(am, i));
   });
   return {false, dt, dt};
 }
@@ -65,10 +71,10 @@ StepResult Rk4::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, doub
     });
   }
   d.accelerations(xk, vk, t + dt, ak);
-  const double h6 = dt / 6.0;
-  for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
-    seg(s.x, b, m) = seg(s.x0, b, m) + h6 * (seg(sx, b, m) + seg(vk, b, m));
-    seg(s.v, b, m) = seg(s.v0, b, m) + h6 * (seg(sv, b, m) + seg(ak, b, m));
+  const Lanes h6 = splat(dt / 6.0);
+  new_state_pass(s.len, s.x != s.x0, [&](std::size_t i, auto put) {
+    put(s.x + i, at(s.x0, i) + h6 * (at(sx, i) + at(vk, i)));
+    put(s.v + i, at(s.v0, i) + h6 * (at(sv, i) + at(ak, i)));
   });
   return {false, dt, dt};
 }

@@ -9,8 +9,12 @@
 #include "vector_ops.hpp"
 
 namespace partix {
+using detail::at;
 using detail::for_segments;
+using detail::Lanes;
+using detail::new_state_pass;
 using detail::seg;
+using detail::splat;
 
 namespace {
 
@@ -110,9 +114,11 @@ StepResult BackwardEuler::step(PhaseSpace& s, bool a_valid, Derivatives& d, doub
   solve(d, s.x0, s.v0, t, h, rhs, dv, len);
   ++counters_.newton_iterations;
   if (desc_.newton == NewtonMode::Full) newton(d, s, t, h);
-  for_segments(len, [&](std::size_t b, Eigen::Index n) {
-    seg(s.v, b, n) = seg(s.v0, b, n) + seg(dv, b, n);
-    seg(s.x, b, n) = seg(s.x0, b, n) + h * seg(s.v, b, n);
+  const Lanes hl = splat(h);
+  new_state_pass(len, s.x != s.x0, [&](std::size_t i, auto put) {
+    const Lanes v = at(s.v0, i) + at(dv, i);
+    put(s.v + i, v);
+    put(s.x + i, at(s.x0, i) + hl * v);
   });
   return {false, h, h};
 }

@@ -6,14 +6,20 @@
 #include "vector_ops.hpp"
 
 namespace partix {
+using detail::at;
 using detail::for_segments;
+using detail::Lanes;
+using detail::new_state_pass;
 using detail::seg;
+using detail::splat;
 
 StepResult SemiImplicitEuler::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) {
   if (!a_valid) d.accelerations(s.x0, s.v0, t, s.a);
-  for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
-    seg(s.v, b, m) = seg(s.v0, b, m) + dt * seg(s.a, b, m);
-    seg(s.x, b, m) = seg(s.x0, b, m) + dt * seg(s.v, b, m);
+  const Lanes h = splat(dt);
+  new_state_pass(s.len, s.x != s.x0, [&](std::size_t i, auto put) {
+    const Lanes v = at(s.v0, i) + h * at(s.a, i);
+    put(s.v + i, v);
+    put(s.x + i, at(s.x0, i) + h * v);
   });
   return {false, dt, dt};
 }
@@ -26,9 +32,11 @@ StepResult Leapfrog::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t,
   // only for forces of position alone.
   if (!a_valid) d.accelerations(s.x0, s.v0, t, s.a);
   const double h2 = 0.5 * dt;
-  for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
-    seg(s.v, b, m) = seg(s.v0, b, m) + h2 * seg(s.a, b, m);
-    seg(s.x, b, m) = seg(s.x0, b, m) + dt * seg(s.v, b, m);
+  const Lanes kick = splat(h2), drift = splat(dt);
+  new_state_pass(s.len, s.x != s.x0, [&](std::size_t i, auto put) {
+    const Lanes v = at(s.v0, i) + kick * at(s.a, i);
+    put(s.v + i, v);
+    put(s.x + i, at(s.x0, i) + drift * v);
   });
   d.accelerations(s.x, s.v, t + dt, s.a);
   for_segments(s.len, [&](std::size_t b, Eigen::Index m) { seg(s.v, b, m) += h2 * seg(s.a, b, m); });

@@ -4,6 +4,7 @@
 // so the result is the same for any thread count).
 #include <Eigen/Core>
 
+#include "../core/simd.hpp"
 #include "partix/core/parallel.hpp"
 
 namespace partix::detail {
@@ -25,5 +26,46 @@ void for_segments(std::size_t len, F&& f) {
 
 inline Seg seg(double* p, std::size_t b, Eigen::Index m) { return Seg(p + b, m); }
 inline CSeg seg(const double* p, std::size_t b, Eigen::Index m) { return CSeg(p + b, m); }
+
+// The pass of a step that writes the new state into the spare blocks
+// (PhaseSpace x, v apart from x0, v0). An ordinary store first reads every
+// line it writes, which is all the traffic the commit-or-keep step adds
+// over an in-place update; on states larger than the caches the stores are
+// non-temporal instead (the lines would leave the cache anyway). The
+// arithmetic is the same lane for lane as the Eigen expressions, so the
+// bits are too. len is a multiple of 8 (3 * stride, stride a multiple of
+// 8) and segments start on 64-byte lines.
+using Lanes = simd::Native<double>;
+inline constexpr std::size_t kStreamBytes = std::size_t{8} << 20;
+
+template <bool kStream>
+struct Put {
+  static constexpr bool stream = kStream;
+  void operator()(double* p, Lanes v) const {
+    if constexpr (kStream)
+      v.stream(p);
+    else
+      v.store(p);
+  }
+};
+
+inline Lanes at(const double* p, std::size_t i) { return Lanes::load(p + i); }
+inline Lanes splat(double x) { return Lanes::set1(x); }
+
+// body(i, put) for each lane block i; put(p + i, value) stores.
+template <class Body>
+void new_state_pass(std::size_t len, bool out_of_place, Body&& body) {
+  auto run = [&](auto put) {
+    for_segments(len, [&](std::size_t b, Eigen::Index m) {
+      const std::size_t e = b + static_cast<std::size_t>(m);
+      for (std::size_t i = b; i < e; i += Lanes::kLanes) body(i, put);
+      if constexpr (decltype(put)::stream) simd::fence();
+    });
+  };
+  if (out_of_place && len * sizeof(double) >= kStreamBytes)
+    run(Put<true>{});
+  else
+    run(Put<false>{});
+}
 
 }  // namespace partix::detail
