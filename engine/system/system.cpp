@@ -227,6 +227,9 @@ void System::observe() {
 const Neighbors* System::prepare_neighbors() {
   in_arena([&] {
     plan_octree();
+    // Built once now, so `partix info` reports its size and the first
+    // diagnostics find it current.
+    if (octree_) build_octree(store_.vec(Attr::Position));
     plan_neighbors();
     if (!neighbors_) return;
     wrap_periodic();

@@ -125,8 +125,9 @@ class System final : public Derivatives {
   /// Phase and kernel timing (on by default; see Profile::set_enabled).
   void set_profiling(bool on) { profile_.set_enabled(on); }
   const SystemDesc& desc() const { return desc_; }
-  /// Plans and builds neighbour search for the kernels added so far (the
-  /// rebuild phase does this by itself); null when no kernel needs it.
+  /// Plans and builds neighbour search and the octree for the kernels added
+  /// so far (the rebuild phase does this by itself); returns the neighbour
+  /// search, null when no kernel needs it.
   /// Throws std::invalid_argument when the scene's choice cannot serve them.
   const Neighbors* prepare_neighbors();
   const Neighbors* neighbors() const { return neighbors_.get(); }
