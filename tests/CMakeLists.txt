@@ -25,6 +25,7 @@ add_executable(partix_tests
   test_docs.cpp
   test_rollback.cpp
   test_simd.cpp
+  test_fills.cpp
 )
 target_link_libraries(partix_tests PRIVATE partix_scene GTest::gtest_main partix_flags)
 # test_simd compares the back ends of engine/core/simd.hpp through the

@@ -140,6 +140,8 @@ class RecordingKeys final : public Keys {
     return {};
   }
   bool has(std::string_view) const override { return false; }
+  KeyKind kind(std::string_view) const override { return KeyKind::Absent; }
+  std::vector<std::string> present_keys() const override { return {}; }
   void finish() override {}
   [[noreturn]] void fail(std::string_view k, const std::string& what) const override {
     throw SceneError(std::string(k) + ": " + what);

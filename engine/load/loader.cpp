@@ -11,6 +11,7 @@
 #include "partix/core/error.hpp"
 #include "partix/integrate/integrator.hpp"
 #include "partix/plugin/registry.hpp"
+#include "partix/scene/fills.hpp"
 #include "toml_keys.hpp"
 
 namespace partix {
@@ -105,6 +106,9 @@ BodyDesc read_body(Keys& r) {
   b.mass = r.maybe_number("mass", kPositive);
   b.radius = r.maybe_number("radius", kPositive);
   b.pinned = r.boolean("pinned", false);
+  b.set = read_fills(r);
+  for (const AttributeFill& f : b.set)
+    if (f.kind != FillKind::Constant) r.reject("set", "a body takes constant values (one particle: no list, no distribution)");
   r.finish();
   return b;
 }
@@ -125,6 +129,7 @@ EmitterDesc read_emitter(Keys& r) {
   d.lifetime_spread = r.number("lifetime_spread", d.lifetime_spread, Range{0.0, d.lifetime, false, true});
   d.mass = r.number("mass", d.mass, kNonNegative);
   d.radius_particle = r.number("particle_radius", d.radius_particle, kNonNegative);
+  d.set = read_fills(r);
   r.finish();
   return d;
 }
@@ -155,6 +160,7 @@ SceneDesc read_document(const toml::table& doc, const std::string& file) {
   std::vector<std::unique_ptr<Keys>> generator_keys = root.tables("generators");
   for (auto& t : generator_keys) {
     s.generators.push_back(plugin_for(*t, reg.generators).read(*t, s));
+    s.generators.back().set = read_fills(*t);
     t->finish();
   }
   for (auto& t : root.tables("colliders")) {

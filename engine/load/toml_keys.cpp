@@ -171,6 +171,23 @@ std::vector<std::unique_ptr<Keys>> TomlKeys::tables(std::string_view key) {
   return out;
 }
 
+KeyKind TomlKeys::kind(std::string_view key) const {
+  const toml::node* n = t_.get(key);
+  if (!n) return KeyKind::Absent;
+  if (n->is_number()) return KeyKind::Number;
+  if (n->is_boolean()) return KeyKind::Boolean;
+  if (n->is_string()) return KeyKind::String;
+  if (n->is_array()) return KeyKind::Array;
+  if (n->is_table()) return KeyKind::Table;
+  return KeyKind::Other;
+}
+
+std::vector<std::string> TomlKeys::present_keys() const {
+  std::vector<std::string> out;
+  for (const auto& [k, v] : t_) out.emplace_back(k.str());
+  return out;
+}
+
 void TomlKeys::finish() {
   for (const auto& [k, v] : t_) {
     if (asked_.count(k.str())) continue;

@@ -26,6 +26,8 @@ class TomlKeys final : public Keys {
   std::unique_ptr<Keys> table(std::string_view key) override;
   std::vector<std::unique_ptr<Keys>> tables(std::string_view key) override;
   bool has(std::string_view key) const override { return t_.contains(key); }
+  KeyKind kind(std::string_view key) const override;
+  std::vector<std::string> present_keys() const override;
   void finish() override;
   [[noreturn]] void fail(std::string_view key, const std::string& what) const override;
   std::string key_path(std::string_view key) const override;

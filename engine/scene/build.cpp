@@ -17,6 +17,15 @@ std::vector<double> scene_masses(const SceneDesc& s) {
   for (const BodyDesc& b : s.bodies) m.push_back(b.mass.value_or(um));
   for (const GeneratorDesc& g : s.generators) g.masses(s, m);
   for (const EmitterDesc& e : s.emitters) m.push_back(e.mass > 0.0 ? e.mass : um);
+  // Masses drawn per particle cannot share one scalar.
+  auto fills_mass = [](const std::vector<AttributeFill>& set) {
+    return std::any_of(set.begin(), set.end(), [](const AttributeFill& f) { return f.attr == Attr::Mass; });
+  };
+  bool per_particle = false;
+  for (const BodyDesc& b : s.bodies) per_particle |= fills_mass(b.set);
+  for (const GeneratorDesc& g : s.generators) per_particle |= fills_mass(g.set);
+  for (const EmitterDesc& e : s.emitters) per_particle |= fills_mass(e.set);
+  if (per_particle) m.push_back(-1.0);  // a second value: the plan keeps a mass array
   std::sort(m.begin(), m.end());
   m.erase(std::unique(m.begin(), m.end()), m.end());
   return m;
@@ -59,13 +68,18 @@ AttrSet scene_attributes(const SceneDesc& s) {
   for (const BodyDesc& b : s.bodies) {
     if (b.radius) a.insert(Attr::Radius);
     if (b.pinned) a.insert(Attr::Pinned);
+    for (const AttributeFill& f : b.set) a.insert(f.attr);
   }
-  for (const GeneratorDesc& g : s.generators) a.insert(g.attributes());
+  for (const GeneratorDesc& g : s.generators) {
+    a.insert(g.attributes());
+    for (const AttributeFill& f : g.set) a.insert(f.attr);
+  }
   for (const ForceDesc& f : s.forces) a.insert(f.attributes());
   for (const EmitterDesc& e : s.emitters) {
     a.insert(Attr::Age);
     a.insert(Attr::Lifetime);
     if (e.radius_particle > 0.0) a.insert(Attr::Radius);
+    for (const AttributeFill& f : e.set) a.insert(f.attr);
   }
   if (s.radius) a.insert(Attr::Radius);
   return a;
@@ -78,11 +92,18 @@ std::unique_ptr<System> build_system(const SceneDesc& s) {
   auto sys = std::make_unique<System>(desc);
   std::vector<Spring> generated;
   PlaceContext place{sys->store(), s, s.system.seed, 0, s.radius.value_or(0.0), generated};
-  for (const BodyDesc& b : s.bodies) place.place(b.position, b.velocity, b.mass, b.radius, b.pinned);
+  for (std::size_t k = 0; k < s.bodies.size(); ++k) {
+    const BodyDesc& b = s.bodies[k];
+    const std::size_t i = place.place(b.position, b.velocity, b.mass, b.radius, b.pinned);
+    apply_fills(b.set, sys->store(), i, 1, s.system.seed, rng_stream(RngDomain::Fill, (std::uint64_t{2} << 40) + 64 * k));
+  }
   for (std::size_t k = 0; k < s.generators.size(); ++k) {
     // Each generator draws from its own streams of the scene seed.
     place.stream = rng_stream(RngDomain::Generator, 64 * k);
+    const std::size_t first = sys->store().size();
     s.generators[k].place(place);
+    apply_fills(s.generators[k].set, sys->store(), first, sys->store().size() - first, s.system.seed,
+                rng_stream(RngDomain::Fill, 64 * k));
   }
   const AttrSet placed = sys->store().attributes();
   if (!generated.empty()) sys->add_kernel(std::make_unique<Springs>(std::move(generated)));

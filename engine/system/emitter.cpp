@@ -56,6 +56,15 @@ std::size_t Emitter::emit(ParticleStore& store, double t, double dt) {
       if (radius) radius[i] = d_.radius_particle;
     }
   });
+  // Each fill draws from its own stream, keyed by particle id.
+  for (std::size_t k = 0; k < d_.set.size(); ++k) {
+    const AttributeFill& f = d_.set[k];
+    double* out = store.scalar(f.attr);
+    const std::uint64_t s = rng_stream(RngDomain::Fill, (stream_ << 8) + k);
+    parallel_for(count, kElementGrain, [&](std::size_t b, std::size_t e) {
+      for (std::size_t j = b; j < e; ++j) out[first + j] = f.value(seed_, s, ids[first + j]);
+    });
+  }
   return count;
 }
 

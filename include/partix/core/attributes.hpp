@@ -40,6 +40,8 @@ struct AttrInfo {
   AttrType type = AttrType::F64;              ///< element type of each component
   std::array<std::string_view, 3> columns{};  ///< CSV column name of each component
   std::string_view unit{};                    ///< for documentation: "length", "mass", ...
+  bool scene_values = false;                  ///< scenes may give per-particle values (a `set` table)
+  bool positive = false;                      ///< such values must be > 0
   int bytes_per_component() const { return type == AttrType::U8 ? 1 : 8; }
   int bytes() const { return components * bytes_per_component(); }
 };

@@ -17,7 +17,7 @@ namespace partix {
 
 /// Who draws: the high byte of a stream, so that subsystems keyed by the
 /// same seed and counter (a particle id) never share numbers.
-enum class RngDomain : std::uint8_t { Test = 0, Generator = 1, Emitter = 2, Noise = 3 };
+enum class RngDomain : std::uint8_t { Test = 0, Generator = 1, Emitter = 2, Noise = 3, Fill = 4 };
 
 /// A stream of `domain`: `index` is the subsystem's own (a generator's
 /// position in the scene, an emitter's, a step number).

@@ -30,6 +30,7 @@
 #include "partix/core/rng.hpp"
 #include "partix/core/vec3.hpp"
 #include "partix/forces/force_kernel.hpp"
+#include "partix/scene/fills.hpp"
 #include "partix/system/collider.hpp"
 
 namespace partix {
@@ -205,6 +206,9 @@ class ForceDesc : public detail::Desc<detail::ForceModel, detail::ForceImpl> {
 class GeneratorDesc : public detail::Desc<detail::GeneratorModel, detail::GeneratorImpl> {
  public:
   using Desc::Desc;
+  /// Per-particle values of attributes for the particles it places (the
+  /// scene's `set` table), applied after place().
+  std::vector<AttributeFill> set{};
   std::size_t particles() const { return model().particles(); }
   void masses(const SceneDesc& s, std::vector<double>& out) const { model().masses(s, out); }
   void place(PlaceContext& c) const { model().place(c); }

@@ -35,6 +35,9 @@ inline constexpr Range kPositive{0.0, 1e308, true, false};
 inline constexpr Range kNonNegative{0.0, 1e308, false, false};
 inline constexpr Range kUnit{0.0, 1.0, false, false};
 
+/// What a present key holds (Absent when it is not there).
+enum class KeyKind : std::uint8_t { Absent, Number, Boolean, String, Array, Table, Other };
+
 class Keys {
  public:
   virtual ~Keys() = default;
@@ -57,6 +60,11 @@ class Keys {
   virtual std::vector<std::unique_ptr<Keys>> tables(std::string_view key) = 0;
   /// Whether the key is present (does not count as asking for it).
   virtual bool has(std::string_view key) const = 0;
+  /// What the key holds (does not count as asking for it).
+  virtual KeyKind kind(std::string_view key) const = 0;
+  /// Every key present, in the table's order (for tables whose keys are
+  /// names, such as `set`; asking for each still validates it).
+  virtual std::vector<std::string> present_keys() const = 0;
   /// Rejects keys nobody asked for.
   virtual void finish() = 0;
   /// Throws SceneError at this table (or at the key's value when present).

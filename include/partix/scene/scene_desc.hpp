@@ -25,6 +25,7 @@ struct BodyDesc {
   std::optional<double> mass{};    ///< unset: the uniform mass
   std::optional<double> radius{};  ///< unset: the uniform radius (if any)
   bool pinned = false;
+  std::vector<AttributeFill> set{};  ///< values of other attributes (constants; the index is the body's)
 };
 
 struct OutputDesc {

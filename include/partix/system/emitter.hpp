@@ -11,6 +11,7 @@
 #include "partix/core/vec3.hpp"
 #include "partix/emit/shapes.hpp"
 #include "partix/plugin/descs.hpp"
+#include "partix/scene/fills.hpp"
 
 namespace partix {
 
@@ -27,6 +28,7 @@ struct EmitterDesc {
   double lifetime_spread = 0.0;        ///< lifetime uniform in lifetime +- spread
   double mass = 0.0;                   ///< per-particle mass (0: the uniform mass)
   double radius_particle = 0.0;        ///< particle radius where the scene has radii
+  std::vector<AttributeFill> set{};    ///< per-particle attribute values (by particle id; after radius_particle)
 };
 
 class Emitter {
