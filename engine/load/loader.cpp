@@ -108,7 +108,8 @@ BodyDesc read_body(Keys& r) {
   b.pinned = r.boolean("pinned", false);
   b.set = read_fills(r);
   for (const AttributeFill& f : b.set)
-    if (f.kind != FillKind::Constant) r.reject("set", "a body takes constant values (one particle: no list, no distribution)");
+    if (f.kind != FillKind::Constant)
+      r.reject("set", "a body takes constant values (one particle: no list, no distribution)");
   r.finish();
   return b;
 }

@@ -95,7 +95,8 @@ std::unique_ptr<System> build_system(const SceneDesc& s) {
   for (std::size_t k = 0; k < s.bodies.size(); ++k) {
     const BodyDesc& b = s.bodies[k];
     const std::size_t i = place.place(b.position, b.velocity, b.mass, b.radius, b.pinned);
-    apply_fills(b.set, sys->store(), i, 1, s.system.seed, rng_stream(RngDomain::Fill, (std::uint64_t{2} << 40) + 64 * k));
+    apply_fills(b.set, sys->store(), i, 1, s.system.seed,
+                rng_stream(RngDomain::Fill, (std::uint64_t{2} << 40) + 64 * k));
   }
   for (std::size_t k = 0; k < s.generators.size(); ++k) {
     // Each generator draws from its own streams of the scene seed.
