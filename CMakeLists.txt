@@ -39,16 +39,9 @@ find_package(tomlplusplus REQUIRED)
 
 add_subdirectory(engine)
 
-if(PARTIX_BUILD_TESTS)
-  enable_testing()
-  add_subdirectory(tests)
-endif()
-if(PARTIX_BUILD_BENCH)
-  add_subdirectory(bench)
-endif()
-
 # The API reference: cmake --build build --target docs (Doxygen, warnings
-# are errors; the test suite builds it when doxygen is installed).
+# are errors; the test suite builds it when doxygen is installed, so this
+# comes before tests/).
 find_package(Doxygen QUIET)
 if(DOXYGEN_FOUND)
   configure_file(${PROJECT_SOURCE_DIR}/docs/Doxyfile.in ${PROJECT_BINARY_DIR}/Doxyfile @ONLY)
@@ -58,6 +51,15 @@ if(DOXYGEN_FOUND)
     WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
     COMMENT "API reference (Doxygen) into ${PROJECT_BINARY_DIR}/docs/html"
     VERBATIM)
+endif()
+
+
+if(PARTIX_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PARTIX_BUILD_BENCH)
+  add_subdirectory(bench)
 endif()
 
 include(PartixInstall)

@@ -26,6 +26,8 @@ add_executable(partix_tests
   test_rollback.cpp
   test_simd.cpp
   test_fills.cpp
+  test_lorentz.cpp
+  test_coulomb.cpp
 )
 target_link_libraries(partix_tests PRIVATE partix_scene GTest::gtest_main partix_flags)
 # test_simd compares the back ends of engine/core/simd.hpp through the

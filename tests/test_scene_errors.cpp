@@ -45,7 +45,8 @@ TEST(SceneErrors, OutOfRangeValues) {
   EXPECT_HAS(error_of("[particles]\nmass = -1\n"), "key 'particles.mass': expected a number > 0, got -1");
   EXPECT_HAS(error_of("[[bodies]]\nposition = [0,0,0]\nmass = -2.0\n"), "key 'bodies[0].mass'");
   EXPECT_HAS(error_of("[[colliders]]\ntype = \"plane\"\nrestitution = 1.5\n"), "expected a number in [0, 1]");
-  EXPECT_HAS(error_of("[simulation]\nintegrator = \"verlet2\"\n"), "expected one of \"backward-euler\", \"bs32\"");
+  EXPECT_HAS(error_of("[simulation]\nintegrator = \"verlet2\"\n"),
+             "expected one of \"backward-euler\", \"boris\", \"bs32\"");
   EXPECT_HAS(error_of("[[generators]]\ntype = \"orbit\"\neccentricity = 1.0\n"), "in [0, 1)");
   EXPECT_HAS(error_of("[cull]\nbounds_min = [0,0,0]\nbounds_max = [1,-1,1]\n"), "below the maximum");
 }
@@ -136,6 +137,46 @@ TEST(SceneErrors, ShippedScenesAreValid) {
   for (const char* name : {"fountain", "rope", "kepler", "oscillator"})
     EXPECT_NO_THROW(build_system(load_scene(std::string(PARTIX_SCENES) + "/" + name + ".toml"))) << name;
   EXPECT_THROW(load_scene("/no/such/file.toml"), SceneError);
+}
+
+}  // namespace
+}  // namespace partix
+
+namespace partix {
+namespace {
+
+// Electromagnetism: every key of coulomb and em_field validated with the
+// file, line and key path.
+TEST(SceneErrors, CoulombKeys) {
+  const std::string f = "[[forces]]\ntype = \"coulomb\"\n";
+  EXPECT_HAS(error_of(f + "k = 0\n"), "bad.toml:3:5: key 'forces[0].k': expected a number > 0");
+  EXPECT_HAS(error_of(f + "softening = -1\n"), "'forces[0].softening': expected a number >= 0");
+  EXPECT_HAS(error_of(f + "theta = 1.0\n"), "'forces[0].theta': expected a number in (0, 1)");
+  EXPECT_HAS(error_of(f + "solver = \"fmm\"\n"), "'forces[0].solver': expected one of \"tree\", \"direct\"");
+  EXPECT_HAS(error_of(f + "order = 4\n"), "'forces[0].order'");
+  EXPECT_HAS(error_of(f + "leaf_size = 0\n"), "'forces[0].leaf_size'");
+  EXPECT_HAS(error_of(f + "quadrupole = true\n"), "'forces[0].quadrupole': unknown key");
+  // A charge given where no kernel reads one is still a valid attribute;
+  // a charge of the wrong type is not.
+  EXPECT_HAS(error_of(f + "[[bodies]]\nposition = [0, 0, 0]\nset = { charge = \"plus\" }\n"), "'bodies[0].set.charge'");
+}
+
+TEST(SceneErrors, EmFieldKeys) {
+  const std::string f = "[[forces]]\ntype = \"em_field\"\n";
+  EXPECT_HAS(error_of(f), "bad.toml:1:1: key 'forces[0].electric': missing required key");
+  EXPECT_HAS(error_of(f + "electric = \"radial\"\n"), "'forces[0].electric': expected one of \"none\", \"uniform\"");
+  EXPECT_HAS(error_of(f + "magnetic = \"uniform\"\n"), "'forces[0].B': missing required key");
+  EXPECT_HAS(error_of(f + "B = [0, 0]\n"), "'forces[0].B'");
+  EXPECT_HAS(error_of(f + "electric = \"quadrupole\"\nV0 = 1\nd = 0\n"), "'forces[0].d': expected a number > 0");
+  EXPECT_HAS(error_of(f + "magnetic = \"bottle\"\nB0 = 1\nL = -2\n"), "'forces[0].L': expected a number > 0");
+  EXPECT_HAS(error_of(f + "E = [1, 0, 0]\nV0 = 2\n"),
+             "'forces[0].V0': applies to electric = \"quadrupole\" only (here electric = \"uniform\")");
+  EXPECT_HAS(error_of(f + "B = [0, 0, 1]\nmoment = [0, 0, 1]\n"),
+             "'forces[0].moment': applies to magnetic = \"dipole\"");
+  EXPECT_HAS(error_of(f + "electric = \"harmonic\"\n"), "'forces[0].stiffness': missing required key");
+  EXPECT_HAS(error_of(f + "B = [0, 0, 1]\ncentre = [0, 0, 0]\n"), "'forces[0].centre': unknown key");
+  // Implicit methods need every kernel's Jacobian.
+  EXPECT_HAS(error_of("[simulation]\nintegrator = \"backward-euler\"\n" + f + "B = [0, 0, 1]\n"), "em_field");
 }
 
 }  // namespace

@@ -25,6 +25,16 @@ struct KernelState {
   }
 };
 
+// One particle's position and velocity.
+inline Vec3 position(const System& s, std::size_t i) {
+  const ParticleStore& st = s.store();
+  return {st.component(Attr::Position, 0)[i], st.component(Attr::Position, 1)[i], st.component(Attr::Position, 2)[i]};
+}
+inline Vec3 velocity(const System& s, std::size_t i) {
+  const ParticleStore& st = s.store();
+  return {st.component(Attr::Velocity, 0)[i], st.component(Attr::Velocity, 1)[i], st.component(Attr::Velocity, 2)[i]};
+}
+
 // A hash of the whole state (ids, positions, velocities, bitwise).
 inline std::uint64_t state_hash(const ParticleStore& s) {
   std::uint64_t h = 1469598103934665603ull;

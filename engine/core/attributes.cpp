@@ -19,6 +19,7 @@ constexpr AttrInfo kBuiltins[kBuiltinAttrCount] = {
     {"lifetime", 1, AttrType::F64, {"lifetime"}, "time"},
     {"pinned", 1, AttrType::U8, {"pinned"}, ""},
     {"id", 1, AttrType::U64, {"id"}, ""},
+    {"charge", 1, AttrType::F64, {"charge"}, "charge", true, false},
 };
 
 struct Table {

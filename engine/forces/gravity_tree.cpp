@@ -9,6 +9,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "../spatial/tree_walk.hpp"
 #include "gravity_sums.hpp"
 #include "partix/core/parallel.hpp"
 #include "partix/forces/gravity.hpp"
@@ -84,16 +85,6 @@ class List {
   std::size_t np_ = 0, nc_ = 0, cap_p_ = 0, cap_c_ = 0;
 };
 
-// Squared distance from a point to a box (0 inside).
-inline double box_dist2(const double* p, const double* lo, const double* hi) {
-  double d2 = 0.0;
-  for (int d = 0; d < 3; ++d) {
-    const double e = std::max({lo[d] - p[d], 0.0, p[d] - hi[d]});
-    d2 += e * e;
-  }
-  return d2;
-}
-
 // Stackless walk with skip indices. A node is accepted when every target
 // of the group (its bounding box) lies beyond l/theta + delta of the
 // node's centre of mass; that radius also exceeds the node's extent around
@@ -104,7 +95,7 @@ void walk(const Octree& t, const OctreeNode& group, bool quadrupole, List<T>& L)
   const auto n = static_cast<std::uint32_t>(nodes.size());
   for (std::uint32_t k = 0; k < n;) {
     const OctreeNode& nd = nodes[k];
-    if (box_dist2(nd.com, group.lo, group.hi) > nd.open2) {
+    if (detail::box_dist2(nd.com, group.lo, group.hi) > nd.open2) {
       L.add_cell(nd, quadrupole);
       k = nd.next;
     } else if (nd.leaf) {
@@ -114,23 +105,6 @@ void walk(const Octree& t, const OctreeNode& group, bool quadrupole, List<T>& L)
       ++k;
     }
   }
-}
-
-// Groups: the largest nodes holding at most `size` particles (or leaves).
-// Bigger groups share one walk among more targets at the price of longer
-// lists; see bench_gravity for the trade-off.
-std::vector<std::uint32_t> find_groups(const Octree& t, std::uint32_t size) {
-  std::vector<std::uint32_t> groups;
-  const auto& nodes = t.nodes();
-  for (std::uint32_t k = 0; k < nodes.size();) {
-    if (nodes[k].leaf || nodes[k].end - nodes[k].begin <= size) {
-      groups.push_back(k);
-      k = nodes[k].next;
-    } else {
-      ++k;
-    }
-  }
-  return groups;
 }
 
 // One walk per group, then the list summed for each of its targets. Every
@@ -175,7 +149,7 @@ void BarnesHutGravity::evaluate(const ForceState& s, double* a, double* phi) con
   if (!s.octree) throw std::logic_error("gravity_barnes_hut: evaluated without the system's octree");
   const auto t1 = clock::now();
   const Octree& t = *s.octree;
-  const std::vector<std::uint32_t> leaves = find_groups(t, static_cast<std::uint32_t>(d_.group_size));
+  const std::vector<std::uint32_t> leaves = detail::find_groups(t, static_cast<std::uint32_t>(d_.group_size));
   std::vector<double> work(leaves.size());
   if (d_.precision == GravityPrecision::Mixed)
     walk_groups<float>(t, leaves, d_, s, a, phi, work);

@@ -244,13 +244,19 @@ void System::plan_octree() {
   for (const auto& k : kernels_) {
     const OctreeNeeds o = k->needs().octree;
     if (!o.active()) continue;
-    // One tree serves every kernel that walks one, so they must agree.
-    if (!first.empty() && !(o == merged))
+    // One tree serves every kernel that walks one, so they must agree on
+    // the leaves, and on the opening angle where both use the tree's.
+    const bool clash = !first.empty() && (o.leaf_size != merged.leaf_size ||
+                                          (o.theta >= 0.0 && merged.theta >= 0.0 && o.theta != merged.theta));
+    if (clash)
       throw std::invalid_argument("kernels '" + first + "' and '" + std::string(k->name()) +
                                   "' ask for octrees with different leaf sizes or opening angles");
-    if (first.empty()) first = k->name();
-    merged = o;
+    const bool is_first = first.empty();
+    if (is_first) first = k->name();
+    merged.leaf_size = o.leaf_size;
+    if (is_first || o.theta >= 0.0) merged.theta = o.theta;
   }
+  if (merged.active() && merged.theta < 0.0) merged.theta = 0.5;  // no kernel reads the tree's own radii
   octree_needs_ = merged;
   if (merged.active() && !octree_) octree_ = std::make_unique<Octree>();
   if (!merged.active()) octree_.reset();
@@ -290,7 +296,36 @@ void System::ensure_accelerations() {
   a_valid_ = true;
 }
 
-void System::accelerations(const double* x, const double* v, double t, double* a) {
+void System::accelerations(const double* x, const double* v, double t, double* a) { evaluate(x, v, t, a, false); }
+
+bool System::split_magnetic(const double* x, const double* v, double t, double* a, double* omega) {
+  evaluate(x, v, t, a, true);
+  bool any = false;
+  for (const auto& k : kernels_) any |= k->has_magnetic();
+  if (!any) return false;
+  const std::size_t len = store_.vec_len();
+  parallel_for(len, kElementGrain, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) omega[i] = 0.0;
+  });
+  for (std::size_t k = 0; k < kernels_.size(); ++k)
+    if (kernels_[k]->has_magnetic()) {
+      ForceState s = state_for(k, x, v, t);
+      s.potential = nullptr;
+      kernels_[k]->magnetic(s, omega);
+    }
+  // Pinned particles do not gyrate either.
+  if (store_.has(Attr::Pinned)) {
+    const std::uint8_t* pinned = store_.flags(Attr::Pinned);
+    const std::size_t st = store_.stride();
+    parallel_for(store_.size(), kElementGrain, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i)
+        if (pinned[i]) omega[i] = omega[st + i] = omega[2 * st + i] = 0.0;
+    });
+  }
+  return true;
+}
+
+void System::evaluate(const double* x, const double* v, double t, double* a, bool split) {
   ++evaluations_;
   if (!octree_planned_) plan_octree();
   const std::size_t len = store_.vec_len();
@@ -299,7 +334,8 @@ void System::accelerations(const double* x, const double* v, double t, double* a
   });
   if (octree_) build_octree(x);
   for (std::size_t k = 0; k < kernels_.size(); ++k) {
-    const ForceState s = state_for(k, x, v, t);
+    ForceState s = state_for(k, x, v, t);
+    s.split_magnetic = split;
     {
       ScopedTimer timer(profile_, kernels_[k]->name());
       kernels_[k]->accumulate(s, a);

@@ -100,6 +100,8 @@ class System final : public Derivatives {
   void ensure_accelerations();
   /// Derivatives: zero, sum of kernels, pinned particles held.
   void accelerations(const double* x, const double* v, double t, double* a) override;
+  /// The Boris pusher's split: the kernels' magnetic parts as gyro vectors.
+  bool split_magnetic(const double* x, const double* v, double t, double* a, double* omega) override;
   /// Derivatives for implicit methods: the kernels' Jacobians, masses, and
   /// pinned particles as constraints.
   void jacobian_product(const double* x, const double* v, double t, const double* ux, const double* uv,
@@ -147,6 +149,7 @@ class System final : public Derivatives {
   void plan_octree();
   void build_octree(const double* x) const;
   ForceState state_for(std::size_t kernel, const double* x, const double* v, double t) const;
+  void evaluate(const double* x, const double* v, double t, double* a, bool split);
   void emit();
   void rebuild();
   void integrate();

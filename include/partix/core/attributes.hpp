@@ -27,9 +27,10 @@ enum class Attr : std::uint8_t {
   Lifetime,      ///< 1 double, age at which the particle is culled
   Pinned,        ///< 1 byte; pinned particles do not move
   Id,            ///< 1 uint64, stable across reorder, emission and removal
+  Charge,        ///< 1 double, charge units (Coulomb and Lorentz forces)
 };
 
-inline constexpr int kBuiltinAttrCount = 9;
+inline constexpr int kBuiltinAttrCount = 10;
 inline constexpr int kMaxAttrs = 64;  ///< built-ins plus host registrations
 
 enum class AttrType : std::uint8_t { F64, U64, U8 };

@@ -35,7 +35,7 @@ enum class Spatial : std::uint8_t { None, Grid, KdTree };
 /// integrator evaluates (once per derivative evaluation).
 struct OctreeNeeds {
   int leaf_size = 0;   ///< most particles in a leaf (0: no octree)
-  double theta = 0.0;  ///< opening angle the nodes' acceptance radii are set for
+  double theta = 0.0;  ///< opening angle the nodes' acceptance radii are set for (< 0: any; the kernel sets its own)
   bool active() const { return leaf_size > 0; }
   bool operator==(const OctreeNeeds&) const = default;
 };
@@ -71,6 +71,10 @@ struct ForceState {
   /// sum it instead of evaluating again). Owned by the system.
   double* potential = nullptr;
   bool potential_current = false;
+  /// The Boris pusher's split evaluation: kernels with a magnetic part
+  /// (has_magnetic()) leave q v x B / m out of accumulate() and report it
+  /// through magnetic() instead.
+  bool split_magnetic = false;
   std::size_t n() const { return store.size(); }
   PointsView points() const { return {x, store.stride(), store.size()}; }
   std::size_t stride() const { return store.stride(); }
@@ -103,6 +107,12 @@ class ForceKernel {
   /// (boids keep their speeds within bounds and add heading noise here).
   /// Returns whether it changed the state.
   virtual bool constrain(ParticleStore& /*store*/, std::int64_t /*step*/) const { return false; }
+  /// A velocity-dependent magnetic part a = (q/m) v x B, which the Boris
+  /// pusher rotates exactly: such a kernel adds its gyro vectors
+  /// Omega_i = q_i B(x_i) / m_i (3*stride block, rad/time) to omega, and
+  /// omits the part from accumulate() when s.split_magnetic is set.
+  virtual bool has_magnetic() const { return false; }
+  virtual void magnetic(const ForceState& /*s*/, double* /*omega*/) const {}
   /// Extra named diagnostics of the state (columns of diagnostics.csv).
   virtual void measures(const ForceState& /*s*/, std::vector<std::pair<std::string, double>>& /*out*/) const {}
 };

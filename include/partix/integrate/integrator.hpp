@@ -38,6 +38,16 @@ class Derivatives {
   /// Zeroes the components of u that belong to constrained particles: the
   /// filter S of Baraff & Witkin's modified conjugate gradient.
   virtual void filter_constrained(double* /*u*/) const {}
+
+  /// For the Boris pusher: writes into a the accelerations of every force
+  /// but the magnetic part (q/m) v x B, and into omega (3*stride) the gyro
+  /// vectors q B / m of that part, at (x, v, t). Returns false when nothing
+  /// is magnetic (a then holds the full accelerations, omega is untouched).
+  virtual bool split_magnetic(const double* x, const double* v, double t, double* a, double* omega) {
+    accelerations(x, v, t, a);
+    (void)omega;
+    return false;
+  }
 };
 
 /// Work counters of a run, for reports and the work-precision benchmark.
