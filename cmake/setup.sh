@@ -41,8 +41,15 @@ if [ -n "$sanitize" ]; then
 fi
 werror=OFF
 [ "${CI:-}" = "true" ] && werror=ON
-cmake -S . -B "$build" -G Ninja "${compiler_args[@]}" -DCMAKE_BUILD_TYPE="$build_type" -DPARTIX_WERROR="$werror" \
-  -DPARTIX_SANITIZE="$sanitize" >/dev/null
+# ThreadSanitizer needs an instrumented oneTBB (Debian's own source, built
+# once into the build folder): see cmake/tbb_tsan.sh.
+tbb_args=()
+if [ "$sanitize" = "thread" ]; then
+  bash cmake/tbb_tsan.sh "$PWD/$build/tbb-tsan"
+  tbb_args=(-DTBB_DIR="$PWD/$build/tbb-tsan/lib/cmake/TBB")
+fi
+cmake -S . -B "$build" -G Ninja "${compiler_args[@]}" "${tbb_args[@]}" -DCMAKE_BUILD_TYPE="$build_type" \
+  -DPARTIX_WERROR="$werror" -DPARTIX_SANITIZE="$sanitize" >/dev/null
 cmake --build "$build" -j2
 
 mode="${1:-}"

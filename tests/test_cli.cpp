@@ -1,49 +1,20 @@
 // The partix program end to end: exit codes, messages, and what it leaves
 // on disk.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <vector>
+
+#include "cli_util.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using partix::test::Result;
+using partix::test::scratch;
+using partix::test::write_scene;
 
-struct Result {
-  int code;
-  std::string output;
-};
-
-fs::path scratch(const std::string& name) {
-  fs::path p = fs::temp_directory_path() / ("partix_cli_" + std::to_string(::getpid())) / name;
-  fs::remove_all(p);
-  fs::create_directories(p.parent_path());
-  return p;
-}
-
-Result run(const std::string& args) {
-  const fs::path log = scratch("log.txt");
-  const std::string cmd = std::string(PARTIX_EXE) + " " + args + " > " + log.string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
-}
-
-std::string write_scene(const std::string& name, const std::string& text) {
-  const fs::path p = scratch(name);
-  std::ofstream(p) << text;
-  return p.string();
-}
-
-std::string scene(const char* name) { return std::string(PARTIX_SCENES) + "/" + name + ".toml"; }
-
-#define EXPECT_HAS(msg, part) EXPECT_NE((msg).find(part), std::string::npos) << "output: " << (msg)
+Result run(const std::string& args) { return partix::test::run_cli(args); }
+std::string scene(const char* name) { return partix::test::shipped_scene(name); }
 
 TEST(Cli, BadSceneExitsNonZeroBeforeAnyOutput) {
   const std::string bad = write_scene("bad.toml", "[simulation]\ndt = -1\n");
@@ -56,7 +27,7 @@ TEST(Cli, BadSceneExitsNonZeroBeforeAnyOutput) {
   EXPECT_EQ(run("info " + bad).code, 2);
   const Result flag = run("run " + scene("kepler") + " --dt 0 --out " + out.string());
   EXPECT_EQ(flag.code, 2);
-  EXPECT_HAS(flag.output, "--dt: expected a number > 0");
+  EXPECT_HAS(flag.output, "--dt: expected a finite number > 0");
   EXPECT_FALSE(fs::exists(out));
   EXPECT_EQ(run("run /no/such.toml").code, 2);
 }

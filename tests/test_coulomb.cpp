@@ -269,9 +269,14 @@ TEST(Coulomb, IonsInAnIsotropicTrapFormConcentricShells) {
     }
     EXPECT_LT(hi / lo, 1.2);
   }
-  // The outer shell lies inside the cold-fluid sphere, within 10 % of it.
+  // The cold fluid would fill a sphere of radius N^(1/3) l; the shells
+  // split it into layers about one spacing thick, each ion layer at the
+  // middle of its layer: the outer shell lies half a spacing inside.
   EXPECT_LT(r.back(), r0);
-  EXPECT_GT(r.back(), 0.9 * r0);
+  const double spacing = (shells.back().first - shells.front().first) / static_cast<double>(shells.size() - 1);
+  std::printf("mean spacing %.3f l; outer shell %.3f l, cold-fluid edge minus half a spacing %.3f l\n", spacing,
+              shells.back().first, r0 - 0.5 * spacing);
+  EXPECT_NEAR(shells.back().first, r0 - 0.5 * spacing, 0.03 * r0);
   // Shells hold ions like spheres' areas: the outer one the most.
   EXPECT_EQ(std::max_element(shells.begin(), shells.end(), [](auto& a, auto& b) { return a.second < b.second; })->first,
             shells.back().first);

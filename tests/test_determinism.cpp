@@ -2,7 +2,12 @@
 
 #include <oneapi/tbb/task_arena.h>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "test_util.hpp"
 
@@ -50,6 +55,45 @@ TEST(Determinism, EverySceneSameBitsAcrossThreadCounts) {
     const std::uint64_t h1 = run_hash(s, 1, steps);
     EXPECT_EQ(run_hash(s, 2, steps), h1) << f;
     EXPECT_EQ(run_hash(s, 5, steps), h1) << f;
+  }
+}
+
+// diagnostics.csv as the CLI writes it (its cadence, the last step too).
+std::string diagnostics_text(SceneDesc s, int threads, int steps) {
+  s.system.threads = threads;
+  auto sys = build_system(s);
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("partix_diag_" + std::to_string(::getpid()) + "_" + std::to_string(threads) + ".csv"))
+                               .string();
+  {
+    DiagnosticsWriter w(path);
+    const std::int64_t every = std::max<std::int64_t>(1, std::min<std::int64_t>(s.output.diagnostics_every, 5));
+    sys->add_observer([&](System& x) {
+      if (x.step_index() % every == 0 || x.step_index() == steps) w.write(x.diagnostics());
+    });
+    sys->observe_now();
+    for (int k = 0; k < steps; ++k) sys->step();
+    w.close();
+  }
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::filesystem::remove(path);
+  return ss.str();
+}
+
+// Every shipped scene's diagnostics.csv, byte for byte: twice with 2
+// threads (run to run), once with 1 and once with 3 (more than the cores).
+TEST(Determinism, EverySceneSameDiagnosticsBytes) {
+  for (const std::string& f : scene_files()) {
+    SceneDesc s = load_scene(f);
+    shrink(s);
+    const int steps = static_cast<int>(std::min<std::int64_t>(s.steps, s.generators.empty() ? 200 : 10));
+    const std::string two = diagnostics_text(s, 2, steps);
+    ASSERT_GT(std::count(two.begin(), two.end(), '\n'), 2) << f;
+    EXPECT_EQ(diagnostics_text(s, 2, steps), two) << f;
+    EXPECT_EQ(diagnostics_text(s, 1, steps), two) << f;
+    EXPECT_EQ(diagnostics_text(s, 3, steps), two) << f;
   }
 }
 

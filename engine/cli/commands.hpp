@@ -6,6 +6,12 @@
 #include <string>
 #include <vector>
 
+namespace partix {
+struct SceneDesc;
+class System;
+struct Diagnostics;
+}  // namespace partix
+
 namespace partix::cli {
 
 inline constexpr int kExitScene = 2;
@@ -24,6 +30,11 @@ struct RunOptions {
 };
 
 int run(const RunOptions& o);
+/// Bad input only the whole scene shows (no particles, a clock that
+/// overflows, an initial state that is not finite): SceneError.
+void check_start(const std::string& path, const SceneDesc& scene, const System& sys);
+/// The first diagnostics column that is not finite, or "".
+std::string nonfinite_column(const Diagnostics& d);
 int validate(const std::string& scene, const std::vector<std::string>& sets);
 int info(const std::string& scene, const std::vector<std::string>& sets);
 int plugins(bool markdown);

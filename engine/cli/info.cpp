@@ -24,6 +24,7 @@ int info(const std::string& path, const std::vector<std::string>& sets) {
   try {
     const SceneDesc scene = load_scene(path, sets);
     const auto sys = build_system(scene);
+    check_start(path, scene, *sys);
     const ParticleStore& st = sys->store();
     std::printf("scene       %s (%s)\n", scene.name.c_str(), path.c_str());
     std::printf("particles   %zu at start, %zu emitter(s)\n", st.size(), sys->emitter_count());

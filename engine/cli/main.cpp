@@ -1,18 +1,55 @@
 #include <CLI/CLI.hpp>
 
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <new>
+
 #include "commands.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+using partix::cli::kExitScene;
+
+// Option values are read as text and parsed here, so that every bad value
+// gets one `error:` line naming the option and its bound, and exit 2
+// (CLI11's own conversions exit 104-114 with its bare text).
+struct BadOption {
+  std::string message;
+};
+
+std::int64_t parse_integer(const std::string& option, const std::string& text, std::int64_t lo, std::int64_t hi) {
+  std::int64_t v = 0;
+  const char* end = text.data() + text.size();
+  const auto [p, ec] = std::from_chars(text.data(), end, v);
+  if (ec != std::errc() || p != end || v < lo || v > hi)
+    throw BadOption{option + ": expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                    "], got \"" + text + "\""};
+  return v;
+}
+
+double parse_positive(const std::string& option, const std::string& text) {
+  double v = 0.0;
+  const char* end = text.data() + text.size();
+  const auto [p, ec] = std::from_chars(text.data(), end, v);
+  if (ec != std::errc() || p != end || !(v > 0.0) || !std::isfinite(v))
+    throw BadOption{option + ": expected a finite number > 0, got \"" + text + "\""};
+  return v;
+}
+
+int main_checked(int argc, char** argv) {
   using partix::cli::RunOptions;
   CLI::App app{"partix: a data-parallel particle engine"};
   app.require_subcommand(1);
 
   RunOptions ro;
+  std::string steps, dt, threads;
   CLI::App* run = app.add_subcommand("run", "run a scene");
   run->add_option("scene", ro.scene, "scene file (TOML)")->required();
-  run->add_option("--steps", ro.steps, "number of steps (overrides simulation.steps)");
-  run->add_option("--dt", ro.dt, "time step (overrides simulation.dt)");
-  run->add_option("--threads", ro.threads, "worker threads (0: all cores)");
+  run->add_option("--steps", steps, "number of steps, 0..1e12 (overrides simulation.steps)");
+  run->add_option("--dt", dt, "time step, > 0 (overrides simulation.dt)");
+  run->add_option("--threads", threads, "worker threads, 0..4096 (0: all cores)");
   run->add_option("--out", ro.out, "output folder (default: output.dir, else out/<name>)");
   run->add_option("--set", ro.sets, "override a scene key: section.key=value")->take_all();
   run->add_flag("--profile", ro.profile, "print time per phase and kernel, write DIR/profile.csv");
@@ -32,9 +69,45 @@ int main(int argc, char** argv) {
       app.add_subcommand("plugins", "list every registered kernel, generator, collider, shape, integrator");
   plugins->add_flag("--markdown", markdown, "print the scene-reference tables in Markdown");
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "error: %s (see partix --help)\n", e.what());
+    return kExitScene;
+  }
   if (plugins->parsed()) return partix::cli::plugins(markdown);
-  if (run->parsed()) return partix::cli::run(ro);
+  if (run->parsed()) {
+    try {
+      if (!steps.empty()) ro.steps = parse_integer("--steps", steps, 0, 1'000'000'000'000);
+      if (!dt.empty()) ro.dt = parse_positive("--dt", dt);
+      if (!threads.empty()) ro.threads = static_cast<int>(parse_integer("--threads", threads, 0, 4096));
+    } catch (const BadOption& e) {
+      std::fprintf(stderr, "error: %s\n", e.message.c_str());
+      return kExitScene;
+    }
+    return partix::cli::run(ro);
+  }
   if (validate->parsed()) return partix::cli::validate(scene, sets);
   return partix::cli::info(scene, sets);
+}
+
+}  // namespace
+
+// No exception leaves main: whatever the commands did not turn into an exit
+// code is reported here (exit 4, as an output or system failure).
+int main(int argc, char** argv) {
+  try {
+    return main_checked(argc, argv);
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "error: out of memory\n");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "error: unexpected failure\n");
+  }
+  return partix::cli::kExitOutput;
 }

@@ -1,9 +1,16 @@
+#include <fcntl.h>
 #include <oneapi/tbb/global_control.h>
+#include <oneapi/tbb/info.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
+#include <new>
 
 #include "commands.hpp"
 #include "partix/partix_scene.hpp"
@@ -35,34 +42,31 @@ void apply_cli_overrides(const RunOptions& o, SceneDesc& s) {
 }
 
 void write_profile(const System& sys, const std::string& dir, bool print) {
-  const std::string path = dir + "/profile.csv";
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw OutputError(path + ": cannot open for writing");
-  std::fputs("phase,calls,total_s\n", f);
+  std::string text = "phase,calls,total_s\n";
   if (print) std::fprintf(stderr, "%-22s %10s %12s\n", "phase", "calls", "total_s");
   for (const auto& e : sys.profile().entries()) {
-    std::fprintf(f, "%s,%lld,%.9g\n", e.name.c_str(), static_cast<long long>(e.calls), e.total_s);
+    char row[256];
+    std::snprintf(row, sizeof row, "%s,%lld,%.9g\n", e.name.c_str(), static_cast<long long>(e.calls), e.total_s);
+    text += row;
     if (print)
       std::fprintf(stderr, "%-22s %10lld %12.6f\n", e.name.c_str(), static_cast<long long>(e.calls), e.total_s);
   }
-  std::fclose(f);
+  write_file_whole(dir + "/profile.csv", text);
 }
 
 // The integrator's work: one line on stderr and counters.csv, so adaptive
 // and implicit runs show what they cost (and how often a step was retried).
 void write_counters(const System& sys, const std::string& dir, bool print) {
   const StepCounters c = sys.counters();
-  const std::string path = dir + "/counters.csv";
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw OutputError(path + ": cannot open for writing");
-  std::fputs(
-      "integrator,accepted,rejected,evaluations,jacobian_products,newton_iterations,cg_iterations,cg_unconverged\n", f);
-  std::fprintf(f, "%s,%lld,%lld,%lld,%lld,%lld,%lld,%lld\n", std::string(sys.integrator().name()).c_str(),
-               static_cast<long long>(c.accepted), static_cast<long long>(c.rejected),
-               static_cast<long long>(c.evaluations), static_cast<long long>(c.jacobian_products),
-               static_cast<long long>(c.newton_iterations), static_cast<long long>(c.cg_iterations),
-               static_cast<long long>(c.cg_unconverged));
-  std::fclose(f);
+  char row[512];
+  std::snprintf(row, sizeof row, "%s,%lld,%lld,%lld,%lld,%lld,%lld,%lld\n",
+                std::string(sys.integrator().name()).c_str(), static_cast<long long>(c.accepted),
+                static_cast<long long>(c.rejected), static_cast<long long>(c.evaluations),
+                static_cast<long long>(c.jacobian_products), static_cast<long long>(c.newton_iterations),
+                static_cast<long long>(c.cg_iterations), static_cast<long long>(c.cg_unconverged));
+  write_file_whole(dir + "/counters.csv", std::string("integrator,accepted,rejected,evaluations,jacobian_products,"
+                                                      "newton_iterations,cg_iterations,cg_unconverged\n") +
+                                              row);
   if (!print) return;
   std::fprintf(stderr, "%s: %lld steps accepted, %lld rejected, %lld derivative evaluations",
                std::string(sys.integrator().name()).c_str(), static_cast<long long>(c.accepted),
@@ -77,7 +81,10 @@ void write_counters(const System& sys, const std::string& dir, bool print) {
 // A state can be finite while its energy is not (|v| > 1e154 overflows
 // v^2): stop with the diagnostic rather than write inf into the table.
 void check_diagnostics(const System& s, const Diagnostics& d) {
-  if (std::isfinite(d.kinetic) && std::isfinite(d.potential)) return;
+  const std::string column = nonfinite_column(d);
+  if (column.empty()) return;
+  if (std::isfinite(d.kinetic) && std::isfinite(d.potential))
+    throw NonFiniteError(s.step_index(), s.store().size() ? s.store().ids()[0] : 0, "diagnostic " + column);
   const ParticleStore& st = s.store();
   const double* v = st.vec(Attr::Velocity);
   const std::size_t n = st.size(), str = st.stride();
@@ -87,14 +94,65 @@ void check_diagnostics(const System& s, const Diagnostics& d) {
   throw NonFiniteError(s.step_index(), n ? st.ids()[0] : 0, "potential energy");
 }
 
+// One run per output folder: a second run into the same folder would
+// interleave diagnostics rows and race on snapshot renames. The lock is
+// held (flock) until the process ends; the file keeps the holder's pid for
+// the message.
+class FolderLock {
+ public:
+  explicit FolderLock(const std::string& dir) : path_(dir + "/.partix.lock") {
+    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw OutputError(path_ + ": cannot create the output folder's lock");
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      std::ifstream in(path_);
+      long pid = 0;
+      in >> pid;
+      ::close(fd_);
+      fd_ = -1;
+      throw OutputError(dir + ": in use by another partix run (pid " + std::to_string(pid) +
+                        "); wait for it or choose another --out");
+    }
+    const std::string pid = std::to_string(::getpid()) + "\n";
+    if (::ftruncate(fd_, 0) != 0 || ::write(fd_, pid.data(), pid.size()) != static_cast<ssize_t>(pid.size()))
+      throw OutputError(path_ + ": write failed");
+  }
+  ~FolderLock() {
+    if (fd_ < 0) return;
+    ::unlink(path_.c_str());
+    ::close(fd_);
+  }
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
+// SIGINT and SIGTERM end the run between steps: the step in progress (and
+// its outputs) completes, so no temporary file is left behind.
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_signal(int sig) { g_signal = sig; }
+
 int run_scene(const RunOptions& o) {
   SceneDesc scene = load_scene(o.scene, o.sets);
   apply_cli_overrides(o, scene);
+  // More threads than cores only adds contention (and TBB's warnings): the
+  // results are the same bits for any count, so the program uses the cores.
+  const int cores = oneapi::tbb::info::default_concurrency();
+  if (scene.system.threads > cores) {
+    if (!o.quiet)
+      std::fprintf(stderr, "partix: %d threads asked for, %d cores here: using %d\n", scene.system.threads, cores,
+                   cores);
+    scene.system.threads = cores;
+  }
   std::unique_ptr<System> sys = build_system(scene);
+  check_start(o.scene, scene, *sys);
 
   // Everything is validated: only now does anything touch the disk.
   const std::string dir = !o.out.empty() ? o.out : !scene.output.dir.empty() ? scene.output.dir : "out/" + scene.name;
   std::filesystem::create_directories(dir);
+  const FolderLock lock(dir);
   std::unique_ptr<oneapi::tbb::global_control> limit;
   if (scene.system.threads > 0)
     limit = std::make_unique<oneapi::tbb::global_control>(oneapi::tbb::global_control::max_allowed_parallelism,
@@ -119,11 +177,21 @@ int run_scene(const RunOptions& o) {
   sys->observe_now();
 
   Progress progress(total, o.quiet);
+  g_signal = 0;
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
   try {
-    for (std::int64_t k = 0; k < total; ++k) {
+    for (std::int64_t k = 0; k < total && g_signal == 0; ++k) {
       sys->step();
       progress.update(sys->step_index(), sys->time(), sys->store().size());
     }
+  } catch (const std::bad_alloc&) {
+    progress.finish(sys->step_index(), sys->time(), sys->store().size());
+    std::fprintf(stderr,
+                 "error: out of memory at step %lld with %zu particles; outputs up to the last good step are "
+                 "kept in %s\n",
+                 static_cast<long long>(sys->step_index()), sys->store().size(), dir.c_str());
+    return kExitOutput;
   } catch (const NonFiniteError& e) {
     progress.finish(sys->step_index(), sys->time(), sys->store().size());
     std::fprintf(stderr, "error: %s (dt = %g, integrator %s); outputs up to the last good step are kept in %s\n",
@@ -135,8 +203,19 @@ int run_scene(const RunOptions& o) {
     return kExitNonFinite;
   }
   progress.finish(sys->step_index(), sys->time(), sys->store().size());
+  if (diag) diag->close();
   if (o.profile) write_profile(*sys, dir, !o.quiet);
   write_counters(*sys, dir, !o.quiet);
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  if (const int sig = g_signal; sig != 0) {
+    std::fprintf(stderr,
+                 "partix: stopped by %s after step %lld (t = %s); the outputs of every step up to it are "
+                 "complete in %s\n",
+                 sig == SIGINT ? "SIGINT" : "SIGTERM", static_cast<long long>(sys->step_index()),
+                 format_number(sys->time()).c_str(), dir.c_str());
+    return 128 + sig;
+  }
   return 0;
 }
 
@@ -157,7 +236,7 @@ int run(const RunOptions& o) {
 int validate(const std::string& scene, const std::vector<std::string>& sets) {
   try {
     const SceneDesc s = load_scene(scene, sets);
-    build_system(s);
+    check_start(scene, s, *build_system(s));
     std::printf("%s: valid\n", scene.c_str());
     return 0;
   } catch (const SceneError& e) {

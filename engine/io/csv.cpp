@@ -9,6 +9,26 @@
 
 namespace partix {
 
+namespace {
+
+// Closes a temporary file and renames it to its real name, or removes it
+// when any write (ok), the close or the rename failed: a file on disk under
+// its real name is always whole, and no temporary is left behind.
+void finish_temporary(std::FILE* f, bool ok, const std::string& tmp, const std::string& path) {
+  if (std::fclose(f) != 0 || !ok) {
+    std::remove(tmp.c_str());
+    throw OutputError(path + ": write failed (disk full?)");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw OutputError(path + ": " + ec.message());
+  }
+}
+
+}  // namespace
+
 void append_number(std::string& out, double v) {
   char buf[40];
   const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 17);
@@ -22,6 +42,12 @@ DiagnosticsWriter::DiagnosticsWriter(const std::string& path) : path_(path) {
 
 DiagnosticsWriter::~DiagnosticsWriter() {
   if (f_) std::fclose(f_);
+}
+
+void DiagnosticsWriter::close() {
+  std::FILE* f = f_;
+  f_ = nullptr;
+  if (f && std::fclose(f) != 0) throw OutputError(path_ + ": write failed (disk full?)");
 }
 
 void DiagnosticsWriter::write(const Diagnostics& d) {
@@ -53,10 +79,10 @@ void DiagnosticsWriter::write(const Diagnostics& d) {
     append_number(line, v);
   }
   line += '\n';
-  if (std::fputs(line.c_str(), f_) < 0) throw OutputError(path_ + ": write failed");
   // Flushed per row: a run stopped by a non-finite state keeps every row
-  // up to the last good step.
-  std::fflush(f_);
+  // up to the last good step. A full disk shows here, not at exit.
+  if (std::fputs(line.c_str(), f_) < 0 || std::fflush(f_) != 0)
+    throw OutputError(path_ + ": write failed (disk full?)");
 }
 
 void write_snapshot_csv(const System& sys, const std::string& path) {
@@ -104,11 +130,14 @@ void write_snapshot_csv(const System& sys, const std::string& path) {
     }
   }
   ok = ok && std::fwrite(buf.data(), 1, buf.size(), f) == buf.size();
-  if (std::fclose(f) != 0 || !ok) {
-    std::remove(tmp.c_str());
-    throw OutputError(tmp + ": write failed");
-  }
-  std::filesystem::rename(tmp, path);
+  finish_temporary(f, ok, tmp, path);
+}
+
+void write_file_whole(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (!f) throw OutputError(path + ": cannot open for writing");
+  finish_temporary(f, std::fwrite(text.data(), 1, text.size(), f) == text.size(), tmp, path);
 }
 
 }  // namespace partix

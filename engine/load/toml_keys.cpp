@@ -209,9 +209,14 @@ void apply_override(toml::table& doc, const std::string& assignment) {
   for (std::size_t b = 0;;) {
     const auto e = path.find('.', b);
     segs.push_back(path.substr(b, e - b));
+    if (segs.back().empty())
+      throw SceneError(where + ": empty part in the key path '" + path + "' (expected section.key=value)");
     if (e == std::string::npos) break;
     b = e + 1;
   }
+  // Exactly one TOML value: a line break would let a second key in.
+  if (text.find_first_of("\n\r") != std::string::npos)
+    throw SceneError(where + ": a --set value is one TOML value, without line breaks");
   toml::table parsed;
   try {
     parsed = toml::parse("v = " + text, std::string_view(where));
@@ -219,6 +224,7 @@ void apply_override(toml::table& doc, const std::string& assignment) {
     parsed = toml::parse("v = \"\"", std::string_view(where));
     parsed.insert_or_assign("v", toml::value<std::string>(text));
   }
+  if (parsed.size() != 1) throw SceneError(where + ": a --set value is one TOML value");
   toml::node* cur = &doc;
   for (std::size_t k = 0; k + 1 < segs.size(); ++k) {
     if (toml::table* t = cur->as_table()) {

@@ -1,8 +1,14 @@
+#include <unistd.h>
+
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <stdexcept>
+#include <string>
 
 #include "partix/core/error.hpp"
 #include "partix/forces/springs.hpp"
+#include "partix/plugin/keys.hpp"
 #include "partix/scene/scene_desc.hpp"
 #include "partix/system/collider.hpp"
 
@@ -85,9 +91,50 @@ AttrSet scene_attributes(const SceneDesc& s) {
   return a;
 }
 
+namespace {
+
+std::string gigabytes(double bytes) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g GB", bytes / 1e9);
+  return b;
+}
+
+// What the scene will allocate, against the machine's memory, before any
+// allocation: a count that cannot fit is refused with its numbers rather
+// than ending in std::bad_alloc after filling memory (or overflowing a
+// size). Per particle: the attributes, the last good state, and a margin for
+// the spatial structures (the octree takes about 150 B).
+void check_memory(const SceneDesc& s, AttrSet attrs) {
+  double per = 0.0;
+  for (Attr a : attrs) per += attr_info(a).bytes();
+  if (s.system.rollback) per += 48.0;
+  per += 160.0;
+  const double memory = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
+  // Particle indices are 32-bit in the spatial structures.
+  const double most = std::min(memory / per, 4294967294.0);
+  double placed = static_cast<double>(s.bodies.size());
+  for (const GeneratorDesc& g : s.generators) placed += static_cast<double>(g.particles());
+  if (placed > most)
+    throw SceneError("the scene places " + std::to_string(static_cast<unsigned long long>(placed)) +
+                     " particles, about " + gigabytes(placed * per) + " at " + format_number(per) +
+                     " B a particle; this machine holds at most " + format_number(std::floor(most)) + " (" +
+                     gigabytes(memory) + " of memory)");
+  for (std::size_t k = 0; k < s.emitters.size(); ++k) {
+    const double per_step = s.emitters[k].rate * s.system.dt;
+    if (!(per_step + placed <= most))
+      throw SceneError("emitters[" + std::to_string(k) + "].rate = " + format_number(s.emitters[k].rate) +
+                       " with dt = " + format_number(s.system.dt) + " emits " + format_number(per_step) +
+                       " particles a step; this machine holds at most " +
+                       std::to_string(static_cast<unsigned long long>(most)));
+  }
+}
+
+}  // namespace
+
 std::unique_ptr<System> build_system(const SceneDesc& s) {
   SystemDesc desc = s.system;
   desc.attributes = scene_attributes(s);
+  check_memory(s, desc.attributes);
   if (const auto masses = scene_masses(s); masses.size() == 1) desc.uniform_mass = masses[0];
   auto sys = std::make_unique<System>(desc);
   std::vector<Spring> generated;

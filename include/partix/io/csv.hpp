@@ -17,7 +17,10 @@ class DiagnosticsWriter {
   ~DiagnosticsWriter();
   DiagnosticsWriter(const DiagnosticsWriter&) = delete;
   DiagnosticsWriter& operator=(const DiagnosticsWriter&) = delete;
+  /// Throws OutputError when a row cannot be written whole.
   void write(const Diagnostics& d);
+  /// Closes the file, reporting a failed final write (the destructor cannot).
+  void close();
 
  private:
   std::FILE* f_ = nullptr;
@@ -30,6 +33,11 @@ class DiagnosticsWriter {
 /// store has them). Written to a temporary name and renamed, so a snapshot
 /// on disk is always whole. Throws OutputError.
 void write_snapshot_csv(const System& sys, const std::string& path);
+
+/// Writes text to path whole or not at all: under a temporary name, every
+/// write and the close checked, then renamed (the temporary removed on
+/// failure). Throws OutputError naming the file.
+void write_file_whole(const std::string& path, const std::string& text);
 
 /// Appends a number with 17 significant digits (shortest exact for doubles
 /// is not needed; fixed precision keeps columns comparable).

@@ -1,0 +1,199 @@
+// A corpus of bad input and injected faults against the partix program:
+// every bad scene, key and option value is refused with exit 2, an
+// `error:` line and nothing written; a failing write is exit 4 naming the
+// file, with no temporary left; signals end a run between steps; two runs
+// cannot share an output folder.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+
+#include <chrono>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cli_util.hpp"
+
+extern char** environ;
+
+namespace partix::test {
+namespace {
+
+const std::string kBody = "[[bodies]]\nposition = [0, 0, 0]\n";
+
+// Exit 2, the message, and no output folder.
+void expect_refused(const std::string& args, const std::string& message) {
+  const fs::path out = scratch("refused_out");
+  const Result r = run_cli(args + " --out " + out.string());
+  EXPECT_EQ(r.code, 2) << args << "\n" << r.output;
+  EXPECT_HAS(r.output, "error: ");
+  EXPECT_HAS(r.output, message);
+  EXPECT_FALSE(fs::exists(out)) << args;
+}
+
+void expect_refused_scene(const std::string& text, const std::string& message) {
+  const std::string f = write_scene("corpus.toml", text);
+  expect_refused("run " + f, message);
+  const Result v = run_cli("validate " + f);
+  EXPECT_EQ(v.code, 2) << v.output;
+  EXPECT_HAS(v.output, message);
+  EXPECT_EQ(run_cli("info " + f).code, 2);
+}
+
+TEST(Reliability, ScenesWithoutParticlesAreRefused) {
+  const fs::path dir = scratch("a_folder");
+  fs::create_directories(dir);
+  expect_refused("run " + dir.string(), "is a directory");
+  EXPECT_EQ(run_cli("validate " + dir.string()).code, 2);
+  expect_refused_scene("", "the scene has no particles");
+  expect_refused_scene("# only a comment\n\n# and another\n", "the scene has no particles");
+  expect_refused_scene("[simulation]\ndt = 0.1\n", "the scene has no particles");
+}
+
+TEST(Reliability, DeepNestingIsRefusedBeforeParsing) {
+  std::string dotted = "a";
+  for (int k = 0; k < 50000; ++k) dotted += ".a";
+  expect_refused_scene(dotted + " = 1\n" + kBody, "corpus.toml:1: a dotted key or table header nested deeper than 64");
+  expect_refused_scene("[" + dotted + "]\n" + kBody, "nested deeper than 64");
+  expect_refused_scene("x = " + std::string(10000, '[') + std::string(10000, ']') + "\n" + kBody,
+                       "arrays or inline tables nested deeper than 64");
+  std::string inl = "x = ";
+  for (int k = 0; k < 200; ++k) inl += "{a = ";
+  expect_refused_scene(inl + "1" + std::string(200, '}') + "\n" + kBody, "nested deeper than 64");
+  // Dots and brackets inside strings and comments do not count.
+  const std::string ok = write_scene("ok.toml", "name = \"" + std::string(500, '.') + std::string(500, '[') + "\"\n# " +
+                                                    std::string(500, '{') + "\n" + kBody);
+  EXPECT_EQ(run_cli("validate " + ok).code, 0);
+}
+
+TEST(Reliability, SizesBeyondMemoryAreRefusedWithTheirNumbers) {
+  expect_refused_scene("[[generators]]\ntype = \"uniform_box\"\ncount = 2000000000\n",
+                       "the scene places 2000000000 particles, about");
+  expect_refused_scene("[[emitters]]\nrate = 1e300\n", "emitters[0].rate = 1e+300 with dt = 0.001 emits");
+}
+
+TEST(Reliability, ExtremeValuesAreBadInput) {
+  expect_refused_scene("[[bodies]]\nposition = [0, 0, 0]\nvelocity = [1e200, 0, 0]\n",
+                       "the initial state's kinetic is not finite");
+  expect_refused_scene("[[bodies]]\nposition = [0, 0, 0]\nmass = 1e308\nvelocity = [10, 0, 0]\n",
+                       "kinetic is not finite");
+  expect_refused_scene("[[bodies]]\nposition = [1e308, 0, 0]\nvelocity = [0, 10, 0]\n", "lz is not finite");
+  expect_refused_scene(
+      "[[generators]]\ntype = \"plummer\"\ncount = 100\nscale_radius = 1e308\n"
+      "[[forces]]\ntype = \"gravity\"\nsolver = \"direct\"\n",
+      "is not finite");
+  expect_refused_scene("[simulation]\ndt = 1e308\nsteps = 10\n" + kBody, "the end time overflows");
+}
+
+TEST(Reliability, BadOptionValuesNameTheOptionAndBound) {
+  const std::string k = shipped_scene("kepler");
+  expect_refused("run " + k + " --steps 1.5", "--steps: expected an integer in [0, 1000000000000], got \"1.5\"");
+  expect_refused("run " + k + " --steps abc", "--steps: expected an integer");
+  expect_refused("run " + k + " --steps 99999999999999999999", "--steps: expected an integer in [0, 1000000000000]");
+  expect_refused("run " + k + " --steps -3", "--steps: expected an integer");
+  expect_refused("run " + k + " --dt fast", "--dt: expected a finite number > 0, got \"fast\"");
+  expect_refused("run " + k + " --dt inf", "--dt: expected a finite number > 0");
+  expect_refused("run " + k + " --threads 100000", "--threads: expected an integer in [0, 4096]");
+  expect_refused("run " + k + " --threads -1", "--threads: expected an integer");
+  expect_refused("run " + k + " --steps 3 --steps 4", "--steps");
+  expect_refused("run " + k + " --no-such-option", "--no-such-option");
+  EXPECT_EQ(run_cli("").code, 2);
+  EXPECT_EQ(run_cli("--help").code, 0);
+}
+
+TEST(Reliability, SetIsExactlyOneValue) {
+  const std::string k = shipped_scene("kepler");
+  expect_refused("run " + k + " --set simulation..dt=0.1", "--set simulation..dt=0.1: empty part in the key path");
+  expect_refused("run " + k + " --set .dt=0.1", "empty part in the key path");
+  expect_refused("run " + k + " --set 'simulation.dt=0.1\nsteps = 5'", "without line breaks");
+  expect_refused("run " + k + " --set =3", "--set =3: expected section.key=value");
+}
+
+// /dev/full fails every write with ENOSPC: a file of the output folder
+// that is a link to it is a full disk for that file alone.
+TEST(Reliability, FailedWritesExitFourNamingTheFileAndLeaveNoTemporary) {
+  const std::string k = shipped_scene("kepler");
+  for (const char* file : {"diagnostics.csv", "snapshot_000000.csv.tmp", "counters.csv.tmp"}) {
+    const fs::path out = scratch(std::string("full_") + file);
+    fs::create_directories(out);
+    fs::create_symlink("/dev/full", out / file);
+    const Result r = run_cli("run " + k + " --steps 20 --quiet --set output.snapshot_every=10 --out " + out.string());
+    EXPECT_EQ(r.code, 4) << file << "\n" << r.output;
+    std::string named = file;
+    if (named.ends_with(".tmp")) named.resize(named.size() - 4);
+    EXPECT_HAS(r.output, named + ": write failed");
+    for (const auto& e : fs::directory_iterator(out))
+      EXPECT_FALSE(e.path().extension() == ".tmp") << e.path() << " left behind";
+    EXPECT_FALSE(fs::exists(out / ".partix.lock"));
+  }
+}
+
+// A run in the background, killed or raced by the test.
+struct Background {
+  pid_t pid = -1;
+  fs::path log = scratch("bg_stderr.txt");
+  explicit Background(const std::vector<std::string>& args) {
+    std::vector<char*> argv;
+    std::vector<std::string> all = {PARTIX_EXE};
+    all.insert(all.end(), args.begin(), args.end());
+    for (auto& a : all) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 2, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (posix_spawn(&pid, PARTIX_EXE, &fa, nullptr, argv.data(), environ) != 0) pid = -1;
+    posix_spawn_file_actions_destroy(&fa);
+  }
+  int wait() {
+    int status = 0;
+    waitpid(pid, &status, 0);
+    pid = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  ~Background() {
+    if (pid > 0) kill(pid, SIGKILL), wait();
+  }
+};
+
+bool wait_for(const fs::path& p) {
+  for (int k = 0; k < 500 && !fs::exists(p); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  return fs::exists(p);
+}
+
+TEST(Reliability, SignalsEndTheRunBetweenSteps) {
+  for (int sig : {SIGTERM, SIGINT}) {
+    const fs::path out = scratch("signal");
+    Background bg({"run", shipped_scene("kepler"), "--steps", "1000000000", "--quiet", "--set",
+                   "output.snapshot_every=50", "--out", out.string()});
+    ASSERT_GT(bg.pid, 0);
+    ASSERT_TRUE(wait_for(out / "snapshot_000100.csv"));
+    kill(bg.pid, sig);
+    EXPECT_EQ(bg.wait(), 128 + sig);
+    const std::string err = read_file(bg.log);
+    EXPECT_HAS(err, sig == SIGTERM ? "stopped by SIGTERM after step" : "stopped by SIGINT after step");
+    for (const auto& e : fs::directory_iterator(out))
+      EXPECT_FALSE(e.path().extension() == ".tmp") << e.path() << " left behind";
+    EXPECT_TRUE(fs::exists(out / "counters.csv"));
+    const std::string diag = read_file(out / "diagnostics.csv");
+    ASSERT_FALSE(diag.empty());
+    EXPECT_EQ(diag.back(), '\n');  // the last row is whole
+  }
+}
+
+TEST(Reliability, TwoRunsCannotShareAnOutputFolder) {
+  const fs::path out = scratch("shared");
+  Background first({"run", shipped_scene("kepler"), "--steps", "1000000000", "--quiet", "--out", out.string()});
+  ASSERT_GT(first.pid, 0);
+  ASSERT_TRUE(wait_for(out / ".partix.lock"));
+  const Result second = run_cli("run " + shipped_scene("kepler") + " --steps 10 --quiet --out " + out.string());
+  EXPECT_EQ(second.code, 4);
+  EXPECT_HAS(second.output, "in use by another partix run (pid " + std::to_string(first.pid) + ")");
+  kill(first.pid, SIGTERM);
+  EXPECT_EQ(first.wait(), 143);
+  // Free again once the first run has ended.
+  EXPECT_EQ(run_cli("run " + shipped_scene("kepler") + " --steps 10 --quiet --out " + out.string()).code, 0);
+}
+
+}  // namespace
+}  // namespace partix::test
