@@ -4,7 +4,9 @@ set(PARTIX_BENCHMARKS bench_integrators bench_neighbors bench_store bench_gravit
 foreach(name IN LISTS PARTIX_BENCHMARKS)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE partix_scene benchmark::benchmark partix_flags)
-  if(PARTIX_BUILD_TESTS)
+  # Not under ThreadSanitizer: the Release and ASan suites run them, and
+  # under TSan the work-precision sweep alone takes five minutes.
+  if(PARTIX_BUILD_TESTS AND NOT PARTIX_SANITIZE STREQUAL "thread")
     # Every benchmark runs once at a tiny size in the test suite, so the
     # programs keep working; the figures come from full runs by hand.
     add_test(NAME smoke.${name} COMMAND ${name} --benchmark_min_time=0.001)

@@ -18,7 +18,9 @@ apt_opts=(-o Dir::Etc::SourceList="$work/sources.list" -o Dir::Etc::SourceParts=
           -o Dir::State::Lists="$work/lists" -o Debug::NoLocking=1)
 apt-get -qq "${apt_opts[@]}" update
 apt-get -qq "${apt_opts[@]}" source --download-only onetbb 2>/dev/null
-dpkg-source -x onetbb_*.dsc src >/dev/null
+# apt verified the files against the signed Sources index; dpkg-source
+# has no keyring for the .dsc signature itself.
+dpkg-source -x onetbb_*.dsc src >/dev/null 2>&1
 cmake -S src -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTBB_SANITIZE=thread -DTBB_TEST=OFF \
   -DTBB_EXAMPLES=OFF -DTBB_STRICT=OFF -DTBBMALLOC_BUILD=OFF -DCMAKE_INSTALL_PREFIX="$prefix" >/dev/null
 cmake --build build -j2 >/dev/null

@@ -23,9 +23,16 @@ std::vector<std::string> scene_files() {
 }
 
 // Large generated systems are shrunk so that the test stays short; the
-// code paths (tree, groups, parallel splits) are the same.
+// code paths (tree, groups, parallel splits) are the same. Sanitizers (TSan
+// runs this 50x slower) shrink them further: still several tasks a loop.
+#ifdef PARTIX_SANITIZED
+constexpr std::int64_t kScale = 4, kGeneratedSteps = 4, kFixedSteps = 100;
+#else
+constexpr std::int64_t kScale = 1, kGeneratedSteps = 20, kFixedSteps = 400;
+#endif
+
 void shrink(SceneDesc& s) {
-  auto cap = [](std::int64_t& n, std::int64_t most) { n = std::min(n, most); };
+  auto cap = [](std::int64_t& n, std::int64_t most) { n = std::min(n, most / kScale); };
   for (GeneratorDesc& g : s.generators) {
     if (auto* p = g.get_if<PlummerDesc>()) cap(p->count, 6000);
     if (auto* u = g.get_if<UniformBoxDesc>()) cap(u->count, 6000);
@@ -51,7 +58,8 @@ TEST(Determinism, EverySceneSameBitsAcrossThreadCounts) {
   for (const std::string& f : files) {
     SceneDesc s = load_scene(f);
     shrink(s);
-    const int steps = static_cast<int>(std::min<std::int64_t>(s.steps, s.generators.empty() ? 400 : 20));
+    const int steps =
+        static_cast<int>(std::min<std::int64_t>(s.steps, s.generators.empty() ? kFixedSteps : kGeneratedSteps));
     const std::uint64_t h1 = run_hash(s, 1, steps);
     EXPECT_EQ(run_hash(s, 2, steps), h1) << f;
     EXPECT_EQ(run_hash(s, 5, steps), h1) << f;
@@ -88,7 +96,8 @@ TEST(Determinism, EverySceneSameDiagnosticsBytes) {
   for (const std::string& f : scene_files()) {
     SceneDesc s = load_scene(f);
     shrink(s);
-    const int steps = static_cast<int>(std::min<std::int64_t>(s.steps, s.generators.empty() ? 200 : 10));
+    const int steps = static_cast<int>(
+        std::min<std::int64_t>(s.steps, s.generators.empty() ? kFixedSteps / 2 : std::max<std::int64_t>(kGeneratedSteps / 2, 3)));
     const std::string two = diagnostics_text(s, 2, steps);
     ASSERT_GT(std::count(two.begin(), two.end(), '\n'), 2) << f;
     EXPECT_EQ(diagnostics_text(s, 2, steps), two) << f;
