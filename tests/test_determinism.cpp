@@ -96,8 +96,8 @@ TEST(Determinism, EverySceneSameDiagnosticsBytes) {
   for (const std::string& f : scene_files()) {
     SceneDesc s = load_scene(f);
     shrink(s);
-    const int steps = static_cast<int>(
-        std::min<std::int64_t>(s.steps, s.generators.empty() ? kFixedSteps / 2 : std::max<std::int64_t>(kGeneratedSteps / 2, 3)));
+    const int steps = static_cast<int>(std::min<std::int64_t>(
+        s.steps, s.generators.empty() ? kFixedSteps / 2 : std::max<std::int64_t>(kGeneratedSteps / 2, 3)));
     const std::string two = diagnostics_text(s, 2, steps);
     ASSERT_GT(std::count(two.begin(), two.end(), '\n'), 2) << f;
     EXPECT_EQ(diagnostics_text(s, 2, steps), two) << f;

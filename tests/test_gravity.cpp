@@ -107,6 +107,83 @@ TEST(Gravity, MixedPrecisionMeetsTheAccuracyBars) {
   EXPECT_LT(quantile(exact_d, 0.99), 1e-13);
 }
 
+// (m x) / m is not always x in floating point: a one-particle leaf's centre
+// of mass could land an ulp outside its own box, the walk then took the
+// particle's own leaf for a distant cell and the particle attracted itself
+// across 1e-16 (|a| ~ 1e29 at zero softening, issue 12). Every node's
+// centre of mass lies in its box, and such a particle's force is right.
+TEST(Gravity, CentreOfMassStaysInItsBoxAndNoParticleAttractsItself) {
+  const double m = 1e-3;
+  std::vector<double> xs;
+  for (double x = 0.1; xs.size() < 20; x = std::nextafter(x * 1.0137, 2.0))
+    if ((m * x) / m != x) xs.push_back(x);
+  ASSERT_EQ(xs.size(), 20u);
+  SceneDesc s;
+  s.system.uniform_mass = m;
+  s.forces.push_back(GravityDesc{.solver = GravitySolver::Direct, .softening = 0.0});
+  // Twenty such particles spread out (one leaf each at leaf size 1) and a
+  // cluster far away.
+  for (std::size_t k = 0; k < xs.size(); ++k)
+    s.bodies.push_back({.position = {xs[k] + static_cast<double>(k), xs[k], -xs[k]}});
+  for (int k = 0; k < 200; ++k) s.bodies.push_back({.position = {40.0 + 0.01 * k, 0.5 * std::sin(k), 0.3 * k * 1e-2}});
+  auto sys = build_system(s);
+  for (int leaf : {1, 2, 16}) {
+    const BarnesHutGravity tree({.softening = 0.0, .theta = 0.5, .leaf_size = leaf, .group_size = 1});
+    const test::KernelState ks(sys->store(), tree);
+    for (const OctreeNode& nd : ks.tree.nodes())
+      for (int d = 0; d < 3; ++d) {
+        ASSERT_GE(nd.com[d], nd.lo[d]);
+        ASSERT_LE(nd.com[d], nd.hi[d]);
+      }
+    const Field t = evaluate(*sys, tree), ref = evaluate(*sys, *sys->kernels()[0]);
+    const std::vector<double> e = relative_errors(*sys, t, ref);
+    EXPECT_LT(e.back(), 0.1) << "leaf " << leaf;
+  }
+}
+
+// The case that found it: a Plummer sphere of 1000 at zero softening under
+// leapfrog for 10,000 steps of 1e-3. At every 10th step the tree's
+// accelerations against direct summation on the same state: no particle
+// off by more than 5% of the largest acceleration, the median within the
+// theta = 0.5 bar; the energy stays bounded.
+TEST(Gravity, ZeroSofteningTreeMatchesDirectOverAnEvolvingSystem) {
+  const int steps = kReduced ? 1000 : 10000;
+  SceneDesc s;
+  s.system.dt = 1e-3;
+  s.forces.push_back(GravityDesc{.softening = 0.0, .theta = 0.5});
+  s.generators.push_back(PlummerDesc{.count = 1000});
+  auto sys = build_system(s);
+  const DirectGravity direct({.solver = GravitySolver::Direct, .softening = 0.0});
+  const double e0 = sys->diagnostics().energy();
+  double worst = 0.0, worst_median = 0.0;
+  for (int k = 1; k <= steps; ++k) {
+    sys->step();
+    if (k % 10 != 0) continue;
+    const Field t = evaluate(*sys, *sys->kernels()[0]), ref = evaluate(*sys, direct);
+    const std::size_t n = sys->store().size(), st = sys->store().stride();
+    double amax = 0.0, dmax = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      double a2 = 0.0, d2 = 0.0;
+      for (int c = 0; c < 3; ++c) {
+        a2 += ref.a[c * st + i] * ref.a[c * st + i];
+        d2 += (t.a[c * st + i] - ref.a[c * st + i]) * (t.a[c * st + i] - ref.a[c * st + i]);
+      }
+      amax = std::max(amax, std::sqrt(a2)), dmax = std::max(dmax, std::sqrt(d2));
+    }
+    worst = std::max(worst, dmax / amax);
+    worst_median = std::max(worst_median, quantile(relative_errors(*sys, t, ref), 0.5));
+    ASSERT_LT(dmax / amax, 0.05) << "step " << k;
+  }
+  std::printf("%d steps: largest tree-direct difference %.2e of the largest acceleration, worst median %.2e\n", steps,
+              worst, worst_median);
+  EXPECT_LT(worst_median, 1e-3);
+  // Close encounters at zero softening and a fixed step cost leapfrog
+  // accuracy (a 25% energy change here, the integrator's, not the tree's);
+  // the self-attraction made it 1e50.
+  const double e1 = sys->diagnostics().energy();
+  EXPECT_TRUE(std::isfinite(e1) && std::abs(e1) < 10.0 * std::abs(e0)) << e1;
+}
+
 TEST(Gravity, TreePotentialMatchesDirect) {
   auto sys = plummer(kReduced ? 1000 : 5000, {.solver = GravitySolver::Direct});
   const ForceState fs{sys->store(), sys->store().vec(Attr::Position), sys->store().vec(Attr::Velocity), 0.0};

@@ -148,6 +148,17 @@ void Octree::build_topology(const Params& p) {
 
 namespace {
 
+// The centre of mass sum m x / sum m, held inside the node's tight box. In
+// exact arithmetic it is inside; in floating point (m x) / m can land an
+// ulp outside, and then a one-particle leaf (l = 0, opening radius 0)
+// looks "outside" the group holding that very particle, is accepted as a
+// cell, and the particle attracts itself across 1e-16: an acceleration of
+// 1e29 at zero softening (issue 12).
+void set_com(OctreeNode& nd, double m, const double* c) {
+  nd.mass = m;
+  for (int d = 0; d < 3; ++d) nd.com[d] = m > 0 ? std::clamp(c[d] / m, nd.lo[d], nd.hi[d]) : 0.0;
+}
+
 void finish_node(OctreeNode& nd, double theta) {
   if (nd.mass <= 0.0)
     for (int d = 0; d < 3; ++d) nd.com[d] = 0.5 * (nd.lo[d] + nd.hi[d]);
@@ -192,8 +203,7 @@ void Octree::compute_moments(const Params& p) {
           nd.hi[d] = std::max(nd.hi[d], s[d][i]);
         }
       }
-      nd.mass = m;
-      for (int d = 0; d < 3; ++d) nd.com[d] = m > 0 ? c[d] / m : 0.0;
+      set_com(nd, m, c);
       if (m > 0)
         for (std::uint32_t i = nd.begin; i < nd.end; ++i) {
           const double off[3] = {s[0][i] - nd.com[0], s[1][i] - nd.com[1], s[2][i] - nd.com[2]};
@@ -216,8 +226,7 @@ void Octree::compute_moments(const Params& p) {
         nd.hi[d] = std::max(nd.hi[d], cn.hi[d]);
       }
     }
-    nd.mass = m;
-    for (int d = 0; d < 3; ++d) nd.com[d] = m > 0 ? c[d] / m : 0.0;
+    set_com(nd, m, c);
     if (m > 0)
       for (std::uint32_t ch = static_cast<std::uint32_t>(k) + 1; ch < nd.next; ch = nodes_[ch].next) {
         const OctreeNode& cn = nodes_[ch];
