@@ -61,6 +61,23 @@ TEST(Reliability, DeepNestingIsRefusedBeforeParsing) {
   std::string inl = "x = ";
   for (int k = 0; k < 200; ++k) inl += "{a = ";
   expect_refused_scene(inl + "1" + std::string(200, '}') + "\n" + kBody, "nested deeper than 64");
+  std::string long_set = "a";
+  for (int k = 0; k < 100; ++k) long_set += ".a";
+  expect_refused("run " + shipped_scene("kepler") + " --set " + long_set + "=1", "a key path of more than 64 parts");
+  expect_refused("run " + shipped_scene("kepler") + " --set simulation.dt=" + std::string(100, '['),
+                 "nested deeper than 64");
+  expect_refused("run /dev/zero", "/dev/zero: not a regular file");
+  // Valid TOML the scan must let through: many floats after an inline
+  // table, quotes just before a multi-line string's end, a line-ending
+  // backslash.
+  std::string floats = "x = [{}";
+  for (int k = 0; k < 100; ++k) floats += ", 1.5";
+  const std::string valid =
+      write_scene("valid.toml", floats + "]\nname = \"\"\"say \"hi\"\"\"\"\"\nnote = \"\"\"a \\\n  b\"\"\"\n" + kBody);
+  const Result vr = run_cli("validate " + valid);
+  // Parsed, then refused for its unknown keys, not for nesting.
+  EXPECT_HAS(vr.output, "unknown key");
+  EXPECT_EQ(vr.output.find("nested"), std::string::npos) << vr.output;
   // Dots and brackets inside strings and comments do not count.
   const std::string ok = write_scene("ok.toml", "name = \"" + std::string(500, '.') + std::string(500, '[') + "\"\n# " +
                                                     std::string(500, '{') + "\n" + kBody);
@@ -125,7 +142,6 @@ TEST(Reliability, FailedWritesExitFourNamingTheFileAndLeaveNoTemporary) {
     EXPECT_HAS(r.output, named + ": write failed");
     for (const auto& e : fs::directory_iterator(out))
       EXPECT_FALSE(e.path().extension() == ".tmp") << e.path() << " left behind";
-    EXPECT_FALSE(fs::exists(out / ".partix.lock"));
   }
 }
 

@@ -2,27 +2,41 @@
 #include <cmath>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "commands.hpp"
 #include "partix/partix_scene.hpp"
 
 namespace partix::cli {
 
+namespace {
+
+std::vector<std::pair<std::string, double>> columns(const Diagnostics& d) {
+  std::vector<std::pair<std::string, double>> c = {{"time", d.time},
+                                                   {"kinetic", d.kinetic},
+                                                   {"potential", d.potential},
+                                                   {"px", d.momentum.x},
+                                                   {"py", d.momentum.y},
+                                                   {"pz", d.momentum.z},
+                                                   {"lx", d.angular_momentum.x},
+                                                   {"ly", d.angular_momentum.y},
+                                                   {"lz", d.angular_momentum.z},
+                                                   {"energy", d.energy()}};
+  c.insert(c.end(), d.extra.begin(), d.extra.end());
+  return c;
+}
+
+double column_value(const Diagnostics& d, const std::string& name) {
+  for (const auto& [n, v] : columns(d))
+    if (n == name) return v;
+  return 0.0;
+}
+
+}  // namespace
+
 // The first diagnostics column that is not finite, or "".
 std::string nonfinite_column(const Diagnostics& d) {
-  const std::pair<const char*, double> cols[] = {{"time", d.time},
-                                                 {"kinetic", d.kinetic},
-                                                 {"potential", d.potential},
-                                                 {"px", d.momentum.x},
-                                                 {"py", d.momentum.y},
-                                                 {"pz", d.momentum.z},
-                                                 {"lx", d.angular_momentum.x},
-                                                 {"ly", d.angular_momentum.y},
-                                                 {"lz", d.angular_momentum.z},
-                                                 {"energy", d.energy()}};
-  for (const auto& [name, v] : cols)
-    if (!std::isfinite(v)) return name;
-  for (const auto& [name, v] : d.extra)
+  for (const auto& [name, v] : columns(d))
     if (!std::isfinite(v)) return name;
   return "";
 }
@@ -37,14 +51,10 @@ void check_start(const std::string& path, const SceneDesc& scene, const System& 
   if (!std::isfinite(end))
     throw SceneError("simulation.dt = " + format_number(scene.system.dt) + " for " + std::to_string(scene.steps) +
                      " steps: the end time overflows");
-  if (scene.steps > 0 && scene.system.dt < std::abs(end) * 1e-16)
-    throw SceneError("simulation.dt = " + format_number(scene.system.dt) + " is below the clock's resolution at t = " +
-                     format_number(end) + " (the time would stop advancing)");
   const Diagnostics d = sys.diagnostics();
   const std::string column = nonfinite_column(d);
   if (!column.empty())
-    throw SceneError("the initial state's " + column + " is not finite (" +
-                     format_number(column == "kinetic" ? d.kinetic : d.potential) +
+    throw SceneError("the initial state's " + column + " is not finite (" + format_number(column_value(d, column)) +
                      "): velocities, masses or positions too large for double precision");
 }
 

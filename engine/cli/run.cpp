@@ -4,6 +4,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -96,8 +97,10 @@ void check_diagnostics(const System& s, const Diagnostics& d) {
 
 // One run per output folder: a second run into the same folder would
 // interleave diagnostics rows and race on snapshot renames. The lock is
-// held (flock) until the process ends; the file keeps the holder's pid for
-// the message.
+// flock on DIR/.partix.lock, held until the process ends; the file keeps the
+// holder's pid for the message. The file itself stays: deleting it on exit
+// would let a run that opened the old file and a run that created a new one
+// both hold "the" lock.
 class FolderLock {
  public:
   explicit FolderLock(const std::string& dir) : path_(dir + "/.partix.lock") {
@@ -107,32 +110,39 @@ class FolderLock {
       std::ifstream in(path_);
       long pid = 0;
       in >> pid;
-      ::close(fd_);
-      fd_ = -1;
+      release();
       throw OutputError(dir + ": in use by another partix run (pid " + std::to_string(pid) +
                         "); wait for it or choose another --out");
     }
     const std::string pid = std::to_string(::getpid()) + "\n";
-    if (::ftruncate(fd_, 0) != 0 || ::write(fd_, pid.data(), pid.size()) != static_cast<ssize_t>(pid.size()))
+    if (::ftruncate(fd_, 0) != 0 || ::write(fd_, pid.data(), pid.size()) != static_cast<ssize_t>(pid.size())) {
+      release();
       throw OutputError(path_ + ": write failed");
+    }
   }
-  ~FolderLock() {
-    if (fd_ < 0) return;
-    ::unlink(path_.c_str());
-    ::close(fd_);
-  }
+  ~FolderLock() { release(); }
   FolderLock(const FolderLock&) = delete;
   FolderLock& operator=(const FolderLock&) = delete;
 
  private:
+  void release() {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
   std::string path_;
   int fd_ = -1;
 };
 
 // SIGINT and SIGTERM end the run between steps: the step in progress (and
-// its outputs) completes, so no temporary file is left behind.
-volatile std::sig_atomic_t g_signal = 0;
-extern "C" void on_signal(int sig) { g_signal = sig; }
+// its outputs) completes, so no temporary file is left behind. The handler
+// may run on any thread (a TBB worker), hence a lock-free atomic; a second
+// signal gets the default action (a second Ctrl-C ends the process at once).
+std::atomic<int> g_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free);
+extern "C" void on_signal(int sig) {
+  g_signal.store(sig, std::memory_order_relaxed);
+  std::signal(sig, SIG_DFL);
+}
 
 int run_scene(const RunOptions& o) {
   SceneDesc scene = load_scene(o.scene, o.sets);
@@ -146,6 +156,10 @@ int run_scene(const RunOptions& o) {
                    cores);
     scene.system.threads = cores;
   }
+  std::unique_ptr<oneapi::tbb::global_control> limit;
+  if (scene.system.threads > 0)
+    limit = std::make_unique<oneapi::tbb::global_control>(oneapi::tbb::global_control::max_allowed_parallelism,
+                                                          static_cast<std::size_t>(scene.system.threads));
   std::unique_ptr<System> sys = build_system(scene);
   check_start(o.scene, scene, *sys);
 
@@ -153,10 +167,6 @@ int run_scene(const RunOptions& o) {
   const std::string dir = !o.out.empty() ? o.out : !scene.output.dir.empty() ? scene.output.dir : "out/" + scene.name;
   std::filesystem::create_directories(dir);
   const FolderLock lock(dir);
-  std::unique_ptr<oneapi::tbb::global_control> limit;
-  if (scene.system.threads > 0)
-    limit = std::make_unique<oneapi::tbb::global_control>(oneapi::tbb::global_control::max_allowed_parallelism,
-                                                          static_cast<std::size_t>(scene.system.threads));
 
   auto diag =
       scene.output.diagnostics_every > 0 ? std::make_unique<DiagnosticsWriter>(dir + "/diagnostics.csv") : nullptr;
@@ -177,11 +187,11 @@ int run_scene(const RunOptions& o) {
   sys->observe_now();
 
   Progress progress(total, o.quiet);
-  g_signal = 0;
+  g_signal.store(0);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
-    for (std::int64_t k = 0; k < total && g_signal == 0; ++k) {
+    for (std::int64_t k = 0; k < total && g_signal.load(std::memory_order_relaxed) == 0; ++k) {
       sys->step();
       progress.update(sys->step_index(), sys->time(), sys->store().size());
     }
@@ -208,7 +218,7 @@ int run_scene(const RunOptions& o) {
   write_counters(*sys, dir, !o.quiet);
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
-  if (const int sig = g_signal; sig != 0) {
+  if (const int sig = g_signal.load(); sig != 0) {
     std::fprintf(stderr,
                  "partix: stopped by %s after step %lld (t = %s); the outputs of every step up to it are "
                  "complete in %s\n",

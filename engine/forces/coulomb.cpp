@@ -2,6 +2,7 @@
 #include "partix/forces/coulomb.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 #include "gravity_sums.hpp"
 #include "partix/core/parallel.hpp"
@@ -57,6 +58,8 @@ double DirectCoulomb::potential(const ForceState& s) const {
 }
 
 std::unique_ptr<ForceKernel> CoulombDesc::build(BuildContext&) const {
+  if (order < 1 || order > 3) throw std::invalid_argument("coulomb: order must be 1, 2 or 3");
+  if (!(theta > 0.0 && theta < 1.0)) throw std::invalid_argument("coulomb: theta must be in (0, 1)");
   if (solver == CoulombSolver::Direct) return std::make_unique<DirectCoulomb>(*this);
   return std::make_unique<TreeCoulomb>(*this);
 }
@@ -67,8 +70,7 @@ PARTIX_PLUGIN(kernel_coulomb) {
   using namespace partix;
   registry.kernels.add(
       {.doc = {.name = "coulomb",
-               .summary =
-                   "Coulomb forces between charges: direct summation or a tree with dipole and quadrupole moments",
+               .summary = "Coulomb forces between charges: direct summation or a tree with moments up to the octupole",
                .keys = {{"solver", "\"tree\"", "",
                          "\"tree\" (Barnes-Hut over the shared octree) or \"direct\" (O(N^2))"},
                         {"k", "1", "force length^2/charge^2", "Coulomb constant k_e, > 0 (SI: 8.9875517923e9)"},

@@ -4,7 +4,8 @@
 // of its charges, monopole Q, dipole p, traceless quadrupole
 // Q2 = sum q (3 d d - d^2 I) and raw octupole O = sum q d d d (trace
 // vector T_a = O_abb). With r = target - centre (r^2 + eps^2 in every
-// inverse power, as in the point terms), W_a = O_abc r_b r_c, O_rrr = W.r:
+// inverse power, as in the point terms: the usual approximation for cells,
+// exact for points), W_a = O_abc r_b r_c, O_rrr = W.r:
 //   phi = Q/r + p.r/r^3 + r.Q2.r/(2 r^5) + (5/2) O_rrr/r^7 - (3/2) T.r/r^5,
 //   E = -grad phi = Q r/r^3 + 3 (p.r) r/r^5 - p/r^3 - Q2 r/r^5 + (5/2) (r.Q2.r) r/r^7
 //       + (35/2) O_rrr r/r^9 - (15/2) W/r^7 + (3/2) T/r^5 - (15/2) (T.r) r/r^7.

@@ -1,9 +1,10 @@
 // Barnes-Hut Coulomb forces over the system's octree. The octree's own
-// moments are of mass; the charge moments (monopole, dipole, traceless
-// quadrupole about each cell's geometric centre) are computed here at each
-// evaluation, bottom-up, into buffers of the call: the kernel keeps no
-// state. Then, as for gravity, one walk per group of targets and the
-// resulting lists summed for each target.
+// moments are of mass; the charge moments (raw moments sum q d^n, n = 0..3,
+// about each cell's geometric centre; the quadrupole is made traceless when
+// a cell enters a list) are computed here at each evaluation, bottom-up,
+// into buffers of the call: the kernel keeps no state. Then, as for gravity,
+// one walk per group of targets and the resulting lists summed for each
+// target.
 #include <oneapi/tbb/enumerable_thread_specific.h>
 
 #include <algorithm>

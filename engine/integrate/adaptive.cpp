@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "partix/plugin/keys.hpp"
 #include "plugin.hpp"
 #include "step_control.hpp"
 #include "vector_ops.hpp"
@@ -66,8 +67,8 @@ namespace {
 
 // Stops a run whose step size collapsed instead of looping for ever.
 [[noreturn]] void step_underflow(std::string_view method, double t, double h, int rejections) {
-  throw SolverError(std::string(method) + ": step size underflow at t = " + std::to_string(t) +
-                    " (h = " + std::to_string(h) + " after " + std::to_string(rejections) +
+  throw SolverError(std::string(method) + ": step size underflow at t = " + format_number(t) +
+                    " (h = " + format_number(h) + " after " + std::to_string(rejections) +
                     " consecutive rejections); the tolerance cannot be met (loosen rtol/atol or check the forces)");
 }
 

@@ -5,6 +5,7 @@
 
 #include "partix/core/error.hpp"
 #include "partix/core/parallel.hpp"
+#include "partix/plugin/keys.hpp"
 #include "plugin.hpp"
 #include "vector_ops.hpp"
 
@@ -73,8 +74,8 @@ void BackwardEuler::solve(Derivatives& d, const double* x, const double* v, doub
     const double pq = dot(p, q, len);
     if (!(pq > 0.0))
       throw SolverError(
-          "backward-euler: the Newton matrix M - h K_v - h^2 K_x is not positive definite at t = " + std::to_string(t) +
-          " (h = " + std::to_string(h) + "); a force's stiffness exceeds 1/h^2 in some direction: reduce dt");
+          "backward-euler: the Newton matrix M - h K_v - h^2 K_x is not positive definite at t = " + format_number(t) +
+          " (h = " + format_number(h) + "); a force's stiffness exceeds 1/h^2 in some direction: reduce dt");
     const double alpha = rz / pq;
     for_segments(len, [&](std::size_t b, Eigen::Index n) {
       seg(u, b, n) += alpha * seg(p, b, n);
@@ -153,7 +154,7 @@ void BackwardEuler::newton(Derivatives& d, const PhaseSpace& s, double t, double
     if (max_abs(delta, len) <= desc_.newton_tol * std::max(max_abs(vk, len), max_abs(dv, len))) return;
   }
   throw SolverError("backward-euler: Newton did not converge in " + std::to_string(desc_.newton_max_iterations) +
-                    " iterations at t = " + std::to_string(t) + " (h = " + std::to_string(h) +
+                    " iterations at t = " + format_number(t) + " (h = " + format_number(h) +
                     "); reduce dt, raise implicit.newton_max_iterations or use implicit.newton = \"linearised\"");
 }
 

@@ -176,63 +176,8 @@ SceneDesc read_document(const toml::table& doc, const std::string& file) {
   return s;
 }
 
-// The TOML parser recurses once per dotted-key part, table-header part and
-// nested array or inline table: a hostile file of 50,000 parts overflows
-// the stack. Scene files need a handful, so more than kMaxDepth is refused
-// here, before parsing, with the line. Strings and comments are skipped.
-constexpr int kMaxDepth = 64;
-
-void check_nesting(std::string_view text, const std::string& source) {
-  int depth = 0, parts = 0, line = 1;
-  char open[kMaxDepth + 2] = {};  // the bracket that opened each level
-  bool before_value = true;       // on this line, no '=' seen yet (a key or a header)
-  auto refuse = [&](const char* what) {
-    throw SceneError(source + ":" + std::to_string(line) + ": " + what + " nested deeper than " +
-                     std::to_string(kMaxDepth) + " levels (scene files need a few)");
-  };
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (c == '\n') {
-      ++line;
-      parts = 0;
-      before_value = depth == 0;
-    } else if (c == '#') {
-      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
-    } else if (c == '"' || c == '\'') {
-      const bool multi = text.substr(i, 3) == std::string(3, c);
-      const std::string_view close = multi ? std::string_view(c == '"' ? "\"\"\"" : "'''") : text.substr(i, 1);
-      std::size_t j = i + (multi ? 3 : 1);
-      for (; j < text.size(); ++j) {
-        if (c == '"' && text[j] == '\\') {
-          ++j;
-          continue;
-        }
-        if (text[j] == '\n') {
-          if (!multi) break;  // the parser reports the unterminated string
-          ++line;
-        }
-        if (text.substr(j, close.size()) == close) break;
-      }
-      i = std::min(text.size(), j + close.size()) - 1;
-    } else if (c == '=') {
-      before_value = false;
-    } else if (c == '.' && before_value) {
-      if (++parts > kMaxDepth) refuse("a dotted key or table header");
-    } else if (c == '[' || c == '{') {
-      if (++depth > kMaxDepth) refuse("arrays or inline tables");
-      open[depth] = c;
-      if (c == '{') before_value = true, parts = 0;
-    } else if (c == ']' || c == '}') {
-      depth = std::max(0, depth - 1);
-    } else if (c == ',' && depth > 0 && open[depth] == '{') {
-      before_value = true;  // the next key of an inline table
-      parts = 0;
-    }
-  }
-}
-
 toml::table parse_text(std::string_view text, const std::string& source) {
-  check_nesting(text, source);
+  detail::check_nesting(text, source);
   try {
     return toml::parse(text, std::string_view(source));
   } catch (const toml::parse_error& e) {
@@ -258,6 +203,9 @@ SceneDesc parse_scene(std::string_view text, const std::string& source, std::spa
 SceneDesc load_scene(const std::string& path, std::span<const std::string> overrides) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw SceneError(path + ": is a directory, not a scene file");
+  // A device or a pipe (/dev/zero) has no size to bound: scene files only.
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw SceneError(path + ": not a regular file");
   // Scene files describe particles, they do not list them: a bound keeps a
   // wrong file (a snapshot, a binary) from being read whole.
   constexpr std::uintmax_t kMaxBytes = 16u << 20;

@@ -200,6 +200,65 @@ void TomlKeys::finish() {
   }
 }
 
+// The TOML parser recurses once per dotted-key part, table-header part and
+// nested array or inline table: a hostile file of 50,000 parts overflows
+// the stack. Scene files need a handful, so more than kMaxDepth is refused
+// here, before parsing, with the line. Strings and comments are skipped.
+void check_nesting(std::string_view text, const std::string& source) {
+  constexpr int kMaxDepth = 64;
+  int depth = 0, parts = 0, line = 1;
+  char open[kMaxDepth + 2] = {};  // the bracket that opened each level
+  bool before_value = true;       // on this line, no '=' seen yet (a key or a header)
+  auto refuse = [&](const char* what) {
+    throw SceneError(source + ":" + std::to_string(line) + ": " + what + " nested deeper than " +
+                     std::to_string(kMaxDepth) + " levels (scene files need a few)");
+  };
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      parts = 0;
+      before_value = depth == 0;
+    } else if (c == '#') {
+      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
+    } else if (c == '"' || c == '\'') {
+      const bool multi = text.substr(i, 3) == std::string(3, c);
+      const std::string_view close = multi ? std::string_view(c == '"' ? "\"\"\"" : "'''") : text.substr(i, 1);
+      std::size_t j = i + (multi ? 3 : 1);
+      for (; j < text.size(); ++j) {
+        if (c == '"' && text[j] == '\\') {
+          if (j + 1 < text.size() && text[j + 1] == '\n') ++line;  // a line-ending backslash
+          ++j;
+          continue;
+        }
+        if (text[j] == '\n') {
+          if (!multi) break;  // the parser reports the unterminated string
+          ++line;
+        }
+        if (text.substr(j, close.size()) == close) break;
+      }
+      std::size_t end = std::min(text.size(), j + close.size());
+      // Up to two quotes may stand just before a multi-line string's end.
+      for (int q = 0; multi && q < 2 && end < text.size() && text[end] == c; ++q) ++end;
+      i = end - 1;
+    } else if (c == '=') {
+      before_value = false;
+    } else if (c == '.' && before_value) {
+      if (++parts > kMaxDepth) refuse("a dotted key or table header");
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxDepth) refuse("arrays or inline tables");
+      open[depth] = c;
+      if (c == '{') before_value = true, parts = 0;
+    } else if (c == ']' || c == '}') {
+      depth = std::max(0, depth - 1);
+      if (c == '}') before_value = false;  // an inline table is a value
+    } else if (c == ',' && depth > 0 && open[depth] == '{') {
+      before_value = true;  // the next key of an inline table
+      parts = 0;
+    }
+  }
+}
+
 void apply_override(toml::table& doc, const std::string& assignment) {
   const std::string where = "--set " + assignment;
   const auto eq = assignment.find('=');
@@ -214,6 +273,8 @@ void apply_override(toml::table& doc, const std::string& assignment) {
     if (e == std::string::npos) break;
     b = e + 1;
   }
+  if (segs.size() > 64) throw SceneError(where + ": a key path of more than 64 parts");
+  check_nesting("v = " + text, where);
   // Exactly one TOML value: a line break would let a second key in.
   if (text.find_first_of("\n\r") != std::string::npos)
     throw SceneError(where + ": a --set value is one TOML value, without line breaks");

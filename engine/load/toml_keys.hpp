@@ -45,6 +45,10 @@ class TomlKeys final : public Keys {
 
 // Applies "a.b.c=value" to the document: value parsed as TOML, or taken as a
 // string when it does not parse. Numeric segments index arrays of tables.
+/// Refuses text nested deeper than the TOML parser's recursion can take
+/// (SceneError with source:line), before it is parsed.
+void check_nesting(std::string_view text, const std::string& source);
+
 void apply_override(toml::table& doc, const std::string& assignment);
 
 }  // namespace partix::detail

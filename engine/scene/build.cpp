@@ -99,6 +99,19 @@ std::string gigabytes(double bytes) {
   return b;
 }
 
+// Physical memory, or the container's limit (cgroup v2) when lower; 0 when
+// neither can be read.
+double machine_memory() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  double m = pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
+  if (std::FILE* f = std::fopen("/sys/fs/cgroup/memory.max", "r")) {
+    double limit = 0.0;
+    if (std::fscanf(f, "%lf", &limit) == 1 && limit > 0.0 && (m == 0.0 || limit < m)) m = limit;
+    std::fclose(f);
+  }
+  return m;
+}
+
 // What the scene will allocate, against the machine's memory, before any
 // allocation: a count that cannot fit is refused with its numbers rather
 // than ending in std::bad_alloc after filling memory (or overflowing a
@@ -109,7 +122,8 @@ void check_memory(const SceneDesc& s, AttrSet attrs) {
   for (Attr a : attrs) per += attr_info(a).bytes();
   if (s.system.rollback) per += 48.0;
   per += 160.0;
-  const double memory = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
+  const double memory = machine_memory();
+  if (!(memory > 0.0)) return;  // unknown: nothing to check against
   // Particle indices are 32-bit in the spatial structures.
   const double most = std::min(memory / per, 4294967294.0);
   double placed = static_cast<double>(s.bodies.size());
@@ -119,9 +133,11 @@ void check_memory(const SceneDesc& s, AttrSet attrs) {
                      " particles, about " + gigabytes(placed * per) + " at " + format_number(per) +
                      " B a particle; this machine holds at most " + format_number(std::floor(most)) + " (" +
                      gigabytes(memory) + " of memory)");
+  double emitted = 0.0;  // one step of every emitter together
   for (std::size_t k = 0; k < s.emitters.size(); ++k) {
     const double per_step = s.emitters[k].rate * s.system.dt;
-    if (!(per_step + placed <= most))
+    emitted += per_step;
+    if (!(emitted + placed <= most))
       throw SceneError("emitters[" + std::to_string(k) + "].rate = " + format_number(s.emitters[k].rate) +
                        " with dt = " + format_number(s.system.dt) + " emits " + format_number(per_step) +
                        " particles a step; this machine holds at most " +

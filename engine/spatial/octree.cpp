@@ -156,7 +156,8 @@ namespace {
 // 1e29 at zero softening (issue 12).
 void set_com(OctreeNode& nd, double m, const double* c) {
   nd.mass = m;
-  for (int d = 0; d < 3; ++d) nd.com[d] = m > 0 ? std::clamp(c[d] / m, nd.lo[d], nd.hi[d]) : 0.0;
+  for (int d = 0; d < 3; ++d)
+    nd.com[d] = m > 0 ? std::min(std::max(c[d] / m, nd.lo[d]), nd.hi[d]) : 0.0;  // lo > hi with NaN: no UB
 }
 
 void finish_node(OctreeNode& nd, double theta) {
