@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "coulomb_sums.hpp"
 #include "gravity_sums.hpp"
 #include "partix/core/parallel.hpp"
 #include "partix/plugin/registry.hpp"
@@ -53,8 +54,7 @@ void DirectCoulomb::potentials(const ForceState& s, double* phi) const { direct(
 double DirectCoulomb::potential(const ForceState& s) const {
   std::vector<double> phi(s.n());
   potentials(s, phi.data());
-  const double* q = s.store.scalar(Attr::Charge);
-  return 0.5 * deterministic_sum(s.n(), [&](std::size_t i) { return q[i] * phi[i]; });
+  return detail::charge_energy(s, phi.data());
 }
 
 std::unique_ptr<ForceKernel> CoulombDesc::build(BuildContext&) const {

@@ -15,8 +15,17 @@
 
 #include "../core/simd.hpp"
 #include "gravity_sums.hpp"
+#include "partix/core/parallel.hpp"
+#include "partix/forces/force_kernel.hpp"
 
 namespace partix::detail {
+
+// The pair energy (1/2) sum_i q_i phi_i from each particle's potential per
+// unit charge (its own term left out), as both solvers give it.
+inline double charge_energy(const ForceState& s, const double* phi) {
+  const double* q = s.store.scalar(Attr::Charge);
+  return 0.5 * deterministic_sum(s.n(), [&](std::size_t i) { return q[i] * phi[i]; });
+}
 
 struct ChargeCells {
   const double *x, *y, *z, *q, *px, *py, *pz;

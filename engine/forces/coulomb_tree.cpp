@@ -248,8 +248,7 @@ void TreeCoulomb::potentials(const ForceState& s, double* phi) const { evaluate(
 double TreeCoulomb::potential(const ForceState& s) const {
   std::vector<double> phi(s.n());
   potentials(s, phi.data());
-  const double* q = s.store.scalar(Attr::Charge);
-  return 0.5 * deterministic_sum(s.n(), [&](std::size_t i) { return q[i] * phi[i]; });
+  return detail::charge_energy(s, phi.data());
 }
 
 }  // namespace partix

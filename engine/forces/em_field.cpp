@@ -81,12 +81,11 @@ std::string electric_text(const EmFieldDesc& d) {
     case ElectricShape::None:
       return "no E";
     case ElectricShape::Uniform:
-      return "uniform E = [" + format_number(d.E.x) + ", " + format_number(d.E.y) + ", " + format_number(d.E.z) + "]";
+      return "uniform E = " + format_vec3(d.E);
     case ElectricShape::Quadrupole:
       return "quadrupole E (V0 = " + format_number(d.V0) + ", d = " + format_number(d.d) + ")";
     case ElectricShape::Harmonic:
-      return "harmonic E (stiffness [" + format_number(d.stiffness.x) + ", " + format_number(d.stiffness.y) + ", " +
-             format_number(d.stiffness.z) + "])";
+      return "harmonic E (stiffness " + format_vec3(d.stiffness) + ")";
   }
   return "";
 }
@@ -96,12 +95,11 @@ std::string magnetic_text(const EmFieldDesc& d) {
     case MagneticShape::None:
       return "no B";
     case MagneticShape::Uniform:
-      return "uniform B = [" + format_number(d.B.x) + ", " + format_number(d.B.y) + ", " + format_number(d.B.z) + "]";
+      return "uniform B = " + format_vec3(d.B);
     case MagneticShape::Bottle:
       return "bottle B (B0 = " + format_number(d.B0) + ", L = " + format_number(d.L) + ")";
     case MagneticShape::Dipole:
-      return "dipole B (moment [" + format_number(d.moment.x) + ", " + format_number(d.moment.y) + ", " +
-             format_number(d.moment.z) + "])";
+      return "dipole B (moment " + format_vec3(d.moment) + ")";
   }
   return "";
 }
