@@ -28,6 +28,7 @@ add_executable(partix_tests
   test_fills.cpp
   test_lorentz.cpp
   test_coulomb.cpp
+  test_granular.cpp
   test_reliability.cpp
 )
 target_link_libraries(partix_tests PRIVATE partix_scene GTest::gtest_main partix_flags)

@@ -1,5 +1,6 @@
 // Checks of a whole scene that the key readers cannot make.
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <utility>
 #include <vector>
@@ -56,6 +57,8 @@ void check_start(const std::string& path, const SceneDesc& scene, const System& 
   if (!column.empty())
     throw SceneError("the initial state's " + column + " is not finite (" + format_number(column_value(d, column)) +
                      "): velocities, masses or positions too large for double precision");
+  for (const std::string& w : sys.warnings())
+    std::fprintf(stderr, "partix: warning: %s: %s\n", path.c_str(), w.c_str());
 }
 
 }  // namespace partix::cli

@@ -34,27 +34,44 @@ void rewrite_column(AlignedBuffer& col, AlignedBuffer& scratch, int comps, std::
 }
 
 template <class Op>
-void rewrite_any(AlignedBuffer& col, AlignedBuffer& scratch, Attr a, std::size_t stride, std::size_t size, Op&& op) {
+void rewrite_any(AlignedBuffer& col, AlignedBuffer& scratch, Attr a, int rows, std::size_t stride, std::size_t size,
+                 Op&& op) {
   const AttrInfo& info = attr_info(a);
   if (info.bytes_per_component() == 8)
-    rewrite_column<std::uint64_t>(col, scratch, info.components, stride, size, op);
+    rewrite_column<std::uint64_t>(col, scratch, rows, stride, size, op);
   else
-    rewrite_column<std::uint8_t>(col, scratch, info.components, stride, size, op);
+    rewrite_column<std::uint8_t>(col, scratch, rows, stride, size, op);
 }
 
 // Columns of one shape share a scratch buffer, so swapping never leaves a
 // small buffer where a large one is needed next.
-std::size_t scratch_class(Attr a) {
+std::size_t scratch_class(Attr a, int rows) {
   const AttrInfo& i = attr_info(a);
-  return i.components == 3 ? 0 : i.bytes_per_component() == 8 ? 1 : 2;
+  return rows == 6 ? 3 : i.components == 3 ? 0 : i.bytes_per_component() == 8 ? 1 : 2;
 }
+
+bool is_phase_space(Attr a) { return a == Attr::Position || a == Attr::Velocity || a == Attr::Acceleration; }
 
 }  // namespace
 
 ParticleStore::ParticleStore() { allocate(kCoreAttrs); }
 
+int ParticleStore::rows(Attr a) const { return spin_ && is_phase_space(a) ? 6 : attr_info(a).components; }
+
 std::size_t ParticleStore::column_bytes(Attr a, std::size_t stride) const {
-  return stride * static_cast<std::size_t>(attr_info(a).bytes());
+  return stride * static_cast<std::size_t>(rows(a) * attr_info(a).bytes_per_component());
+}
+
+void ParticleStore::enable_spin() {
+  if (spin_) return;
+  for (Attr a : {Attr::Position, Attr::Velocity, Attr::Acceleration}) {
+    AlignedBuffer out(2 * column(a).bytes());  // zero-filled
+    if (column(a).bytes() > 0) std::memcpy(out.data(), column(a).data(), column(a).bytes());
+    column(a) = std::move(out);
+  }
+  spin_ = true;
+  ++layout_version_;
+  for (AlignedBuffer& b : back_) b.reset(0);
 }
 
 void ParticleStore::allocate(Attr a) {
@@ -75,7 +92,7 @@ void ParticleStore::grow_to(std::size_t capacity) {
     const AttrInfo& info = attr_info(a);
     const std::size_t elem = static_cast<std::size_t>(info.bytes_per_component());
     AlignedBuffer out(column_bytes(a, new_stride));
-    for (int c = 0; c < info.components; ++c)
+    for (int c = 0; c < rows(a); ++c)
       if (size_ > 0)
         std::memcpy(out.data() + c * new_stride * elem, column(a).data() + c * stride_ * elem, size_ * elem);
     column(a) = std::move(out);
@@ -118,15 +135,16 @@ std::size_t ParticleStore::compact(std::span<const std::uint8_t> keep) {
   const std::size_t kept = exclusive_scan(offsets);
   if (kept == n) return 0;
   for (Attr a : allocated_) {
-    rewrite_any(column(a), scratch_[scratch_class(a)], a, stride_, kept, [&](const auto* in, auto* out) {
-      parallel_for(blocks, 1, [&](std::size_t b0, std::size_t b1) {
-        for (std::size_t b = b0; b < b1; ++b) {
-          std::size_t d = offsets[b];
-          for (std::size_t i = b * kReduceBlock; i < std::min(n, (b + 1) * kReduceBlock); ++i)
-            if (keep[i]) out[d++] = in[i];
-        }
-      });
-    });
+    rewrite_any(column(a), scratch_[scratch_class(a, rows(a))], a, rows(a), stride_, kept,
+                [&](const auto* in, auto* out) {
+                  parallel_for(blocks, 1, [&](std::size_t b0, std::size_t b1) {
+                    for (std::size_t b = b0; b < b1; ++b) {
+                      std::size_t d = offsets[b];
+                      for (std::size_t i = b * kReduceBlock; i < std::min(n, (b + 1) * kReduceBlock); ++i)
+                        if (keep[i]) out[d++] = in[i];
+                    }
+                  });
+                });
   }
   size_ = kept;
   ++layout_version_;
@@ -136,7 +154,7 @@ std::size_t ParticleStore::compact(std::span<const std::uint8_t> keep) {
 void ParticleStore::permute(std::span<const std::uint32_t> perm) {
   const std::size_t n = size_;
   for (Attr a : allocated_) {
-    rewrite_any(column(a), scratch_[scratch_class(a)], a, stride_, n, [&](const auto* in, auto* out) {
+    rewrite_any(column(a), scratch_[scratch_class(a, rows(a))], a, rows(a), stride_, n, [&](const auto* in, auto* out) {
       parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
         for (std::size_t i = b; i < e; ++i) out[i] = in[perm[i]];
       });
@@ -152,7 +170,7 @@ std::size_t ParticleStore::find(std::uint64_t id) const {
 
 std::size_t ParticleStore::bytes_per_particle() const {
   std::size_t bytes = 0;
-  for (Attr a : allocated_) bytes += static_cast<std::size_t>(attr_info(a).bytes());
+  for (Attr a : allocated_) bytes += static_cast<std::size_t>(rows(a) * attr_info(a).bytes_per_component());
   return bytes;
 }
 

@@ -101,6 +101,8 @@ void write_snapshot_csv(const System& sys, const std::string& path) {
     const AttrInfo& info = attr_info(a);
     for (int c = 0; c < info.components; ++c) (buf += ',') += info.columns[static_cast<std::size_t>(c)];
   }
+  // Spinning spheres: omega follows the velocity in the store's state.
+  if (s.spin()) buf += ",wx,wy,wz";
   buf += '\n';
   bool ok = true;
   for (std::size_t i = 0; i < s.size(); ++i) {
@@ -123,6 +125,11 @@ void write_snapshot_csv(const System& sys, const std::string& path) {
         }
       }
     }
+    if (s.spin())
+      for (int c = 0; c < 3; ++c) {
+        buf += ',';
+        append_number(buf, s.angular_velocity()[static_cast<std::size_t>(c) * st + i]);
+      }
     buf += '\n';
     if (buf.size() > (1u << 20)) {
       ok = ok && std::fwrite(buf.data(), 1, buf.size(), f) == buf.size();

@@ -26,7 +26,15 @@ void System::add_kernel(std::unique_ptr<ForceKernel> k) {
   if (integrator_->needs_jacobian() && !k->has_jacobian())
     throw SceneError("force kernel '" + std::string(k->name()) + "' cannot supply a Jacobian, which integrator '" +
                      desc_.integrator + "' needs; choose an explicit, symplectic or adaptive integrator");
-  store_.allocate(k->needs().attributes);
+  const KernelNeeds needs = k->needs();
+  if (needs.spin) {
+    if (desc_.integrator == "boris")
+      throw SceneError("force kernel '" + std::string(k->name()) +
+                       "' applies torques, which integrator 'boris' does not integrate; choose an explicit, "
+                       "symplectic or adaptive integrator");
+    store_.enable_spin();
+  }
+  store_.allocate(needs.attributes);
   kernels_.push_back(std::move(k));
   potential_cache_.emplace_back();
   potential_epoch_.push_back(0);
@@ -152,7 +160,7 @@ void System::integrate() {
   double* v0 = store_.vec(Attr::Velocity);
   double* x = desc_.rollback ? store_.back(Attr::Position) : x0;
   double* v = desc_.rollback ? store_.back(Attr::Velocity) : v0;
-  PhaseSpace s{x0, v0, x, v, store_.vec(Attr::Acceleration), store_.vec_len()};
+  PhaseSpace s{x0, v0, x, v, store_.vec(Attr::Acceleration), store_.state_len()};
   const bool a_was_valid = a_valid_;
   a_valid_ = false;  // the block is overwritten from here on
   const StepResult r = integrator_->step(s, a_was_valid, *this, time(), desc_.dt);
@@ -163,6 +171,14 @@ void System::integrate() {
   }
   a_valid_ = r.a_valid;
   ++step_;
+  {
+    const double t_new = time() + r.dt_taken;
+    for (std::size_t k = 0; k < kernels_.size(); ++k) {
+      ForceState st = state_for(k, store_.vec(Attr::Position), store_.vec(Attr::Velocity), t_new);
+      st.potential = nullptr;
+      kernels_[k]->end_step(st, r.dt_taken);
+    }
+  }
   // Compensated (Neumaier) sum: a million steps keep the clock exact to
   // round-off instead of drifting by n * eps * t.
   const double sum = time_ + r.dt_taken;
@@ -328,7 +344,7 @@ bool System::split_magnetic(const double* x, const double* v, double t, double* 
 void System::evaluate(const double* x, const double* v, double t, double* a, bool split) {
   ++evaluations_;
   if (!octree_planned_) plan_octree();
-  const std::size_t len = store_.vec_len();
+  const std::size_t len = store_.state_len();
   parallel_for(len, kElementGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) a[i] = 0.0;
   });
@@ -347,9 +363,11 @@ void System::evaluate(const double* x, const double* v, double t, double* a, boo
   if (!store_.has(Attr::Pinned)) return;
   const std::uint8_t* pinned = store_.flags(Attr::Pinned);
   const std::size_t st = store_.stride();
+  const int rows = store_.spin() ? 6 : 3;
   parallel_for(store_.size(), kElementGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i)
-      if (pinned[i]) a[i] = a[st + i] = a[2 * st + i] = 0.0;
+      if (pinned[i])
+        for (int c = 0; c < rows; ++c) a[c * st + i] = 0.0;
   });
 }
 
@@ -408,6 +426,12 @@ void System::check_finite(const double* x, const double* v) const {
   // deterministic.
   const std::size_t n = store_.size(), st = store_.stride();
   const double* arrays[2] = {x, v};
+  const int rows = store_.spin() ? 6 : 3;
+  auto finite_rows = [&](const double* p, std::size_t i) {
+    for (int c = 0; c < rows; ++c)
+      if (!std::isfinite(p[c * st + i])) return false;
+    return true;
+  };
   const std::size_t blocks = (n + kReduceBlock - 1) / kReduceBlock;
   // One block needs no heap: small systems run this check every step.
   std::size_t one = SIZE_MAX;
@@ -417,12 +441,16 @@ void System::check_finite(const double* x, const double* v) const {
     for (std::size_t b = b0; b < b1; ++b)
       for (std::size_t i = b * kReduceBlock; i < std::min(n, (b + 1) * kReduceBlock) && first[b] == SIZE_MAX; ++i)
         for (const double* p : arrays)
-          if (!std::isfinite(p[i]) || !std::isfinite(p[st + i]) || !std::isfinite(p[2 * st + i])) first[b] = i;
+          if (!finite_rows(p, i)) first[b] = i;
   });
   for (std::size_t i : first) {
     if (i == SIZE_MAX) continue;
-    const bool bad_x = !std::isfinite(x[i]) || !std::isfinite(x[st + i]) || !std::isfinite(x[2 * st + i]);
-    throw NonFiniteError(step_ + 1, store_.ids()[i], bad_x ? "position" : "velocity",
+    const bool bad_x = !finite_rows(x, i);
+    const bool bad_v = !std::isfinite(v[i]) || !std::isfinite(v[st + i]) || !std::isfinite(v[2 * st + i]);
+    throw NonFiniteError(step_ + 1, store_.ids()[i],
+                         bad_x   ? "position"
+                         : bad_v ? "velocity"
+                                 : "angular velocity",
                          desc_.rollback
                              ? "; the state of the last good step is kept"
                              : "; the state is left as the failed step made it (simulation.rollback is off)");
@@ -454,6 +482,23 @@ Diagnostics System::diagnostics() const {
     d.kinetic = sums[0];
     d.momentum = {sums[1], sums[2], sums[3]};
     d.angular_momentum = {sums[4], sums[5], sums[6]};
+    if (store_.spin()) {
+      // Solid spheres: I = 2/5 m r^2. Their spins carry energy and angular
+      // momentum that contacts exchange with the translations.
+      const double* w = store_.angular_velocity();
+      const double* r = store_.scalar(Attr::Radius);
+      const auto spin = deterministic_sum<4>(store_.size(), [&](std::size_t i, std::array<double, 4>& acc) {
+        const double inertia = 0.4 * store_.mass(i) * r[i] * r[i];
+        const double wx = w[i], wy = w[st + i], wz = w[2 * st + i];
+        acc[0] += 0.5 * inertia * (wx * wx + wy * wy + wz * wz);
+        acc[1] += inertia * wx;
+        acc[2] += inertia * wy;
+        acc[3] += inertia * wz;
+      });
+      d.kinetic += spin[0];
+      d.angular_momentum = d.angular_momentum + Vec3{spin[1], spin[2], spin[3]};
+      d.extra.emplace_back("kinetic_rotation", spin[0]);
+    }
     // A tree of the current state: the last evaluation's when it was this
     // state (its potential caches are then current), else a new one.
     if (octree_ && !octree_->built_from(x, x + st, x + 2 * st, store_.size())) build_octree(x);

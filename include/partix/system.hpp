@@ -135,6 +135,9 @@ class System final : public Derivatives {
   const Neighbors* neighbors() const { return neighbors_.get(); }
   /// The Barnes-Hut octree of the last evaluation; null when no kernel asks.
   const Octree* octree() const { return octree_.get(); }
+  /// Set-up remarks a front end should show (a coarse time step, ...).
+  void add_warning(std::string w) { warnings_.push_back(std::move(w)); }
+  const std::vector<std::string>& warnings() const { return warnings_; }
   /// One line per spatial structure the kernels asked for (`partix info`).
   std::vector<std::string> describe_spatial() const;
   /// Bytes per particle held by spatial structures (neighbour search, octree).
@@ -168,6 +171,7 @@ class System final : public Derivatives {
   std::vector<std::unique_ptr<Collider>> colliders_{};
   std::vector<Emitter> emitters_{};
   std::vector<std::function<void(System&)>> observers_{};
+  std::vector<std::string> warnings_{};
   std::unique_ptr<Integrator> integrator_;
   std::unique_ptr<oneapi::tbb::task_arena> own_arena_;
   oneapi::tbb::task_arena* host_arena_ = nullptr;

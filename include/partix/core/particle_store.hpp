@@ -33,6 +33,22 @@ class ParticleStore {
   /// Length of a full 3-vector block: 3 * stride.
   std::size_t vec_len() const { return 3 * stride_; }
 
+  /// Rotating spheres (granular contacts with friction): position, velocity
+  /// and acceleration then hold three more blocks each, the integrated
+  /// rotation vector, the angular velocity omega (rad/time) and the angular
+  /// acceleration, so that every integrator advances the spins with the
+  /// translations as one state vector of state_len() doubles. Existing
+  /// values are kept; the new blocks start at zero. Cannot be turned off.
+  void enable_spin();
+  bool spin() const { return spin_; }
+  /// Length of the phase-space blocks the integrator sees: 3 or 6 * stride.
+  std::size_t state_len() const { return (spin_ ? 6 : 3) * stride_; }
+  /// Blocks of one attribute: its components, or 6 for the spinning state.
+  int rows(Attr a) const;
+  /// omega's three blocks (after velocity's); only when spin().
+  double* angular_velocity() { return vec(Attr::Velocity) + 3 * stride_; }
+  const double* angular_velocity() const { return vec(Attr::Velocity) + 3 * stride_; }
+
   /// Allocates an attribute (zero-filled) if the store does not have it yet.
   void allocate(Attr a);
   void allocate(AttrSet attrs);
@@ -122,14 +138,16 @@ class ParticleStore {
   void check_view(Attr a, std::size_t element_bytes, bool floating) const;
 
   std::array<AlignedBuffer, kMaxAttrs> columns_;
-  std::array<AlignedBuffer, 2> back_;     ///< position, velocity
-  std::array<AlignedBuffer, 3> scratch_;  ///< reused by compact and permute: 3-vectors, 8-byte scalars, bytes
+  std::array<AlignedBuffer, 2> back_;  ///< position, velocity
+  std::array<AlignedBuffer, 4>
+      scratch_;  ///< reused by compact and permute: 3-vectors, 8-byte scalars, bytes, spinning state
   AttrSet allocated_;
   std::size_t size_ = 0;
   std::size_t stride_ = 0;
   double uniform_mass_ = 1.0;
   std::uint64_t next_id_ = 0;
   std::uint64_t layout_version_ = 0;
+  bool spin_ = false;
 };
 
 }  // namespace partix

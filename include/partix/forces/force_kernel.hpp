@@ -49,6 +49,11 @@ struct KernelNeeds {
   /// filled alongside the forces, so diagnostics of the last evaluated
   /// state cost no second evaluation (see ForceState::potential).
   bool potential_cache = false;
+  /// The kernel applies torques: the system then integrates each sphere's
+  /// angular velocity with its velocity (ParticleStore::enable_spin); the
+  /// state blocks the kernel sees hold omega after v (rows 3..5) and it
+  /// adds angular accelerations (torque / I) to rows 3..5 of a.
+  bool spin = false;
 };
 
 /// A state of the system as a kernel reads it. x and v are full 3*stride
@@ -113,6 +118,11 @@ class ForceKernel {
   /// omits the part from accumulate() when s.split_magnetic is set.
   virtual bool has_magnetic() const { return false; }
   virtual void magnetic(const ForceState& /*s*/, double* /*omega*/) const {}
+  /// Called once a step has passed its checks, with its new state (t is
+  /// the new time, dt the step taken): kernels that carry history between
+  /// steps (contact springs) advance it here, so a failed step never
+  /// touches it.
+  virtual void end_step(const ForceState& /*s*/, double /*dt*/) {}
   /// Extra named diagnostics of the state (columns of diagnostics.csv).
   virtual void measures(const ForceState& /*s*/, std::vector<std::pair<std::string, double>>& /*out*/) const {}
 };

@@ -1,0 +1,340 @@
+#include "partix/forces/granular.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+#include "granular_contact.hpp"
+#include "granular_walls.hpp"
+#include "partix/core/error.hpp"
+#include "partix/core/parallel.hpp"
+#include "partix/plugin/keys.hpp"
+#include "partix/spatial/neighbors.hpp"
+#include "partix/system.hpp"
+
+namespace partix {
+
+using detail::ContactIn;
+using detail::ContactLaw;
+using detail::ContactOut;
+using detail::Surface;
+
+// The history as committed: for particle index i, its owned contacts are
+// entries[start[i] .. start[i + 1]).
+struct Granular::Impl {
+  ContactLaw law{};
+  std::vector<Surface> surfaces;
+  PeriodicBox box{};
+  std::vector<std::uint32_t> start{0};
+  std::vector<Contact> entries;
+  double t_commit = 0.0;
+
+  const Contact* find(std::size_t owner, std::uint64_t partner) const {
+    if (owner + 1 >= start.size()) return nullptr;
+    for (std::uint32_t k = start[owner]; k < start[owner + 1]; ++k)
+      if (entries[k].partner == partner) return &entries[k];
+    return nullptr;
+  }
+};
+
+namespace {
+
+constexpr std::size_t kGrain = 512;  // contacts cost ~1 us per particle: small tasks balance
+
+// Everything one particle's contact loop needs of a state.
+struct View {
+  const ForceState& s;
+  std::size_t st;
+  const double* r;
+  const std::uint64_t* id;
+  const double* w;  // omega blocks
+  double radius(std::size_t i) const { return r[i]; }
+  void omega(std::size_t i, double* o) const {
+    for (int c = 0; c < 3; ++c) o[c] = w[c * st + i];
+  }
+};
+
+// Visits every contact of particle i in state s: f(out, partner_id, is_owner,
+// pair) with the contact evaluated in its owner's orientation.
+template <class F>
+void for_each_contact(const Granular::Impl& impl, const View& w, std::size_t i, double rmax, double tau, F&& f) {
+  const ForceState& s = w.s;
+  const std::size_t st = w.st;
+  const double ri = w.radius(i);
+  double wi[3];
+  w.omega(i, wi);
+  const PointsView pts = s.points();
+  s.neighbors->for_each(pts, i, ri + rmax, [&](std::size_t j, double dx, double dy, double dz, double d2) {
+    const double rj = w.radius(j);
+    const double reach = ri + rj;
+    if (!(d2 < reach * reach) || d2 == 0.0) return;
+    const bool owner = w.id[i] < w.id[j];
+    const std::size_t a = owner ? i : j, b = owner ? j : i;
+    const double dist = std::sqrt(d2);
+    // n from b to a: the displacement i -> j is (dx, dy, dz).
+    const double sign = owner ? -1.0 : 1.0;
+    ContactIn in{};
+    in.n[0] = sign * dx / dist;
+    in.n[1] = sign * dy / dist;
+    in.n[2] = sign * dz / dist;
+    in.delta = reach - dist;
+    const double ma = s.mass(a), mb = s.mass(b);
+    in.mstar = ma * mb / (ma + mb);
+    const double ra = w.radius(a), rb = w.radius(b);
+    in.rstar = ra * rb / (ra + rb);
+    in.arm_a = ra - 0.5 * in.delta;
+    in.arm_b = rb - 0.5 * in.delta;
+    for (int c = 0; c < 3; ++c) in.dv[c] = s.v[c * st + a] - s.v[c * st + b];
+    double wa[3], wb[3];
+    w.omega(a, wa);
+    w.omega(b, wb);
+    in.wa = wa;
+    in.wb = wb;
+    if (const Granular::Contact* h = impl.find(a, w.id[b])) {
+      for (int c = 0; c < 3; ++c) in.slip[c] = h->slip[c], in.roll[c] = h->roll[c];
+    }
+    in.tau = tau;
+    ContactOut o = detail::contact(impl.law, in);
+    o.overlap = in.delta / std::min(ra, rb);
+    f(o, w.id[j], owner);
+  });
+  for (std::size_t k = 0; k < impl.surfaces.size(); ++k) {
+    double x[3];
+    for (int c = 0; c < 3; ++c) x[c] = s.x[c * st + i];
+    detail::SurfaceHit hit;
+    if (!detail::touch(impl.surfaces[k], x, ri, s.t, hit)) continue;
+    ContactIn in{};
+    for (int c = 0; c < 3; ++c) in.n[c] = hit.n[c];
+    in.delta = hit.delta;
+    in.mstar = s.mass(i);
+    in.rstar = ri;
+    in.arm_a = ri - in.delta;
+    in.arm_b = 0.0;
+    const Vec3& vw = impl.surfaces[k].velocity;
+    for (int c = 0; c < 3; ++c) in.dv[c] = s.v[c * st + i] - vw[c];
+    in.wa = wi;
+    in.wb = nullptr;
+    const std::uint64_t wall_id = Granular::kWallId - k;
+    if (const Granular::Contact* h = impl.find(i, wall_id)) {
+      for (int c = 0; c < 3; ++c) in.slip[c] = h->slip[c], in.roll[c] = h->roll[c];
+    }
+    in.tau = tau;
+    ContactOut o = detail::contact(impl.law, in);
+    o.overlap = in.delta / ri;
+    f(o, wall_id, true);
+  }
+}
+
+View view_of(const ForceState& s) {
+  return {s, s.stride(), s.store.scalar(Attr::Radius), s.store.ids(), s.v + 3 * s.stride()};
+}
+
+}  // namespace
+
+Granular::Granular(const GranularDesc& d, double max_radius)
+    : d_(d), max_radius_(max_radius), impl_(std::make_unique<Impl>()) {
+  c_ = d.normal_damping >= 0.0 ? d.normal_damping
+                               : granular_damping_for_restitution(d.model, d.restitution, d.limit_damping);
+  ContactLaw& law = impl_->law;
+  law.model = d.model;
+  law.c = c_;
+  law.ct = d.tangential_damping;
+  law.mu = d.friction;
+  law.mu_roll = d.rolling_friction;
+  law.clamp = d.limit_damping;
+  if (d.model == GranularModel::Hooke) {
+    law.kn = d.stiffness;
+    law.kt = d.tangential_stiffness >= 0.0 ? d.tangential_stiffness : 2.0 / 7.0 * d.stiffness;
+  } else if (d.youngs_modulus > 0.0) {
+    // Identical spheres: E* = E / (2 (1 - nu^2)), K = 4/3 E* sqrt(R*);
+    // Mindlin k_t = 8 G* sqrt(R* delta), G* = G / (2 (2 - nu)), G = E / (2 (1 + nu)).
+    const double nu = d.poisson_ratio;
+    const double estar = d.youngs_modulus / (2.0 * (1.0 - nu * nu));
+    const double gstar = d.youngs_modulus / (2.0 * (1.0 + nu)) / (2.0 * (2.0 - nu));
+    law.kn = 4.0 / 3.0 * estar;
+    law.kt = d.tangential_stiffness >= 0.0 ? d.tangential_stiffness : 8.0 * gstar;
+  } else {
+    law.kn = d.stiffness;
+    law.kt = d.tangential_stiffness >= 0.0 ? d.tangential_stiffness : 2.0 / 7.0 * d.stiffness;
+  }
+  impl_->surfaces = detail::surfaces_of(d.walls);
+  impl_->box = d.periodic;
+}
+
+Granular::~Granular() = default;
+
+KernelNeeds Granular::needs() const {
+  KernelNeeds k;
+  k.attributes = {Attr::Radius};
+  k.spatial = Spatial::Grid;
+  k.neighbors.radius = 2.0 * max_radius_;
+  k.neighbors.box = impl_->box;
+  k.spin = true;
+  return k;
+}
+
+std::string Granular::describe() const {
+  std::string out = d_.model == GranularModel::Hooke ? "granular: Hooke spring-dashpot" : "granular: Hertz-Mindlin";
+  out += ", damping c " + format_number(c_);
+  if (d_.normal_damping < 0.0) out += " (restitution " + format_number(d_.restitution) + ")";
+  out += d_.limit_damping ? ", never attractive" : ", attractive damping allowed";
+  out += ", friction " + format_number(d_.friction) + ", rolling " + format_number(d_.rolling_friction);
+  out += ", " + std::to_string(impl_->surfaces.size()) + " wall surface(s)";
+  return out;
+}
+
+void Granular::accumulate(const ForceState& s, double* a) const {
+  if (!s.neighbors) throw std::logic_error("granular: no neighbour search");
+  const View w = view_of(s);
+  const std::size_t st = w.st;
+  const double tau = s.t - impl_->t_commit;
+  parallel_for(s.n(), kGrain, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      double f[3] = {0.0, 0.0, 0.0}, tq[3] = {0.0, 0.0, 0.0};
+      for_each_contact(*impl_, w, i, max_radius_, tau, [&](const ContactOut& o, std::uint64_t, bool owner) {
+        for (int c = 0; c < 3; ++c) {
+          f[c] += owner ? o.f[c] : -o.f[c];
+          tq[c] += owner ? o.torque_a[c] : o.torque_b[c];
+        }
+      });
+      const double m = s.mass(i), r = w.radius(i);
+      const double inertia = 0.4 * m * r * r;
+      for (int c = 0; c < 3; ++c) {
+        a[c * st + i] += f[c] / m;
+        a[(3 + c) * st + i] += tq[c] / inertia;
+      }
+    }
+  });
+}
+
+double Granular::potential(const ForceState& s) const {
+  if (!s.neighbors) return 0.0;
+  const View w = view_of(s);
+  const double tau = s.t - impl_->t_commit;
+  return deterministic_sum(s.n(), [&](std::size_t i) {
+    double e = 0.0;
+    for_each_contact(*impl_, w, i, max_radius_, tau, [&](const ContactOut& o, std::uint64_t, bool owner) {
+      if (owner) e += o.energy;
+    });
+    return e;
+  });
+}
+
+void Granular::end_step(const ForceState& s, double dt) {
+  // The history of every owned contact at the committed state, gathered per
+  // block of particles and joined in index order: the same for any threads.
+  const View w = view_of(s);
+  const std::size_t n = s.n();
+  const std::size_t blocks = (n + kReduceBlock - 1) / kReduceBlock;
+  std::vector<std::vector<Contact>> parts(blocks);
+  std::vector<std::uint32_t> counts(n, 0);
+  const double tau = s.t - impl_->t_commit;
+  (void)dt;
+  parallel_for(blocks, 1, [&](std::size_t b0, std::size_t b1) {
+    for (std::size_t b = b0; b < b1; ++b)
+      for (std::size_t i = b * kReduceBlock; i < std::min(n, (b + 1) * kReduceBlock); ++i)
+        for_each_contact(*impl_, w, i, max_radius_, tau, [&](const ContactOut& o, std::uint64_t partner, bool owner) {
+          if (!owner) return;
+          Contact c{partner, {o.slip[0], o.slip[1], o.slip[2]}, {o.roll[0], o.roll[1], o.roll[2]}};
+          parts[b].push_back(c);
+          ++counts[i];
+        });
+  });
+  std::vector<std::uint32_t> start(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] = start[i] + counts[i];
+  std::vector<Contact> entries;
+  entries.reserve(start[n]);
+  for (auto& p : parts) entries.insert(entries.end(), p.begin(), p.end());
+  impl_->start = std::move(start);
+  impl_->entries = std::move(entries);
+  impl_->t_commit = s.t;
+}
+
+void Granular::on_reindex(std::span<const std::uint32_t> old_index, std::size_t) {
+  // Entries are keyed by the partner's id, so only the owners move.
+  const Impl& old = *impl_;
+  const std::size_t n = old_index.size();
+  std::vector<std::uint32_t> start(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t o = old_index[i];
+    start[i + 1] = start[i] + (o + 1 < old.start.size() ? old.start[o + 1] - old.start[o] : 0);
+  }
+  std::vector<Contact> entries(start[n]);
+  parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      const std::size_t o = old_index[i];
+      if (o + 1 >= old.start.size()) continue;
+      std::copy(old.entries.begin() + old.start[o], old.entries.begin() + old.start[o + 1], entries.begin() + start[i]);
+    }
+  });
+  impl_->start = std::move(start);
+  impl_->entries = std::move(entries);
+}
+
+std::span<const Granular::Contact> Granular::contacts_of(std::size_t i) const {
+  if (i + 1 >= impl_->start.size()) return {};
+  return {impl_->entries.data() + impl_->start[i], impl_->start[i + 1] - impl_->start[i]};
+}
+
+std::size_t Granular::contact_count() const { return impl_->entries.size(); }
+
+void Granular::measures(const ForceState& s, std::vector<std::pair<std::string, double>>& out) const {
+  if (!s.neighbors || s.n() == 0) return;
+  const View w = view_of(s);
+  const double tau = s.t - impl_->t_commit;
+  const std::size_t nsurf = impl_->surfaces.size();
+  constexpr std::size_t kWalls = 8;  // moving walls reported
+  // [0] contacts, [1] largest relative overlap (max: exact in any order),
+  // [2 + k] normal force on wall k.
+  const std::size_t n = s.n(), blocks = (n + kReduceBlock - 1) / kReduceBlock;
+  std::vector<std::array<double, 2 + kWalls>> part(blocks);
+  parallel_for(blocks, 1, [&](std::size_t b0, std::size_t b1) {
+    for (std::size_t b = b0; b < b1; ++b) {
+      std::array<double, 2 + kWalls> acc{};
+      for (std::size_t i = b * kReduceBlock; i < std::min(n, (b + 1) * kReduceBlock); ++i) {
+        for_each_contact(*impl_, w, i, max_radius_, tau, [&](const ContactOut& o, std::uint64_t partner, bool) {
+          acc[0] += 1.0;
+          acc[1] = std::max(acc[1], o.overlap);
+          if (nsurf > 0 && partner >= kWallId - (nsurf - 1)) {
+            const std::size_t wall = impl_->surfaces[kWallId - partner].wall;
+            if (wall < kWalls) acc[2 + wall] += o.fn;
+          }
+        });
+      }
+      part[b] = acc;
+    }
+  });
+  std::array<double, 2 + kWalls> sum{};
+  for (const auto& p : part) {
+    sum[0] += p[0];
+    sum[1] = std::max(sum[1], p[1]);
+    for (std::size_t k = 0; k < kWalls; ++k) sum[2 + k] += p[2 + k];
+  }
+  out.emplace_back("contacts_per_particle", sum[0] / static_cast<double>(n));
+  out.emplace_back("max_overlap", sum[1]);
+  for (std::size_t k = 0; k < d_.walls.size() && k < kWalls; ++k) {
+    if (!d_.walls[k].moving()) continue;
+    const double area = detail::wall_area(d_.walls[k]);
+    const std::string name = "wall" + std::to_string(k);
+    out.emplace_back(name + "_force", sum[2 + k]);
+    if (area > 0.0) out.emplace_back(name + "_pressure", sum[2 + k] / area);
+  }
+}
+
+double Granular::contact_time(const ParticleStore& store) const {
+  // The lightest particle against its twin: the shortest contact.
+  if (store.size() == 0) return std::numeric_limits<double>::infinity();
+  const double* r = store.scalar(Attr::Radius);
+  double m = std::numeric_limits<double>::infinity(), rad = 0.0;
+  for (std::size_t i = 0; i < store.size(); ++i)
+    if (store.mass(i) < m) m = store.mass(i), rad = r[i];
+  const double mstar = 0.5 * m;
+  const GranularRebound reb = granular_rebound(d_.model, c_, d_.limit_damping);
+  if (d_.model == GranularModel::Hooke) return reb.duration * std::sqrt(mstar / impl_->law.kn);
+  const double k = impl_->law.kn * std::sqrt(0.5 * rad);
+  return reb.duration * std::pow(mstar * mstar / (k * k * d_.characteristic_velocity), 0.2);
+}
+
+}  // namespace partix
