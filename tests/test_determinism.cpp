@@ -38,6 +38,8 @@ void shrink(SceneDesc& s) {
     if (auto* u = g.get_if<UniformBoxDesc>()) cap(u->count, 6000);
     if (auto* d = g.get_if<DiskGalaxyDesc>())
       cap(d->disk_count, 3000), cap(d->bulge.count, 500), cap(d->halo.count, 1500);
+    if (auto* l = g.get_if<GrainLatticeDesc>())
+      l->counts[2] = std::max<std::int64_t>(1, std::min(l->counts[2], 3000 / kScale / (l->counts[0] * l->counts[1])));
     if (auto* pr = g.get_if<GalaxyPairDesc>())
       cap(pr->galaxy.disk_count, 2000), cap(pr->galaxy.bulge.count, 300), cap(pr->galaxy.halo.count, 700);
   }

@@ -161,6 +161,62 @@ TEST(SceneErrors, CoulombKeys) {
   EXPECT_HAS(error_of(f + "[[bodies]]\nposition = [0, 0, 0]\nset = { charge = \"plus\" }\n"), "'bodies[0].set.charge'");
 }
 
+TEST(SceneErrors, GranularKeys) {
+  const std::string grains = "[particles]\nradius = 0.1\n[[bodies]]\nposition = [0, 0, 1]\n";
+  const std::string f = grains + "[[forces]]\ntype = \"granular\"\n";
+  EXPECT_HAS(error_of(f), "bad.toml:5:1: key 'forces[0].stiffness': missing required key");
+  EXPECT_HAS(error_of(f + "stiffness = -1\n"), "bad.toml:7:13: key 'forces[0].stiffness': expected a number > 0");
+  EXPECT_HAS(error_of(f + "model = \"dmt\"\n"), "'forces[0].model': expected one of \"hooke\", \"hertz\"");
+  EXPECT_HAS(error_of(f + "model = \"hertz\"\n"), "'forces[0].youngs_modulus': missing required key");
+  EXPECT_HAS(error_of(f + "model = \"hertz\"\nstiffness = 1\nyoungs_modulus = 1\n"), "not both");
+  EXPECT_HAS(error_of(f + "model = \"hertz\"\nyoungs_modulus = 1e6\npoisson_ratio = 0.5\n"),
+             "'forces[0].poisson_ratio': expected a number in [0, 0.5)");
+  EXPECT_HAS(error_of(f + "stiffness = 1\nyoungs_modulus = 1\n"),
+             "'forces[0].youngs_modulus': expected only with model");
+  EXPECT_HAS(error_of(f + "stiffness = 1\nrestitution = 0\n"), "'forces[0].restitution': expected a number in (0, 1]");
+  EXPECT_HAS(error_of(f + "stiffness = 1\nrestitution = 0.5\nnormal_damping = 1\n"), "not both");
+  EXPECT_HAS(error_of(f + "stiffness = 1\nfriction = -0.1\n"), "'forces[0].friction': expected a number >= 0");
+  EXPECT_HAS(error_of(f + "stiffness = 1\nlimit_damping = 1\n"), "expected true or false");
+  EXPECT_HAS(error_of(f + "stiffness = 1\nperiodic = \"xw\"\n"), "'forces[0].periodic': expected a subset of \"xyz\"");
+  EXPECT_HAS(error_of(f + "stiffness = 1\nperiodic = \"x\"\n"), "'forces[0].box_min': missing required key");
+  EXPECT_HAS(error_of(f + "stiffness = 1\nfrction = 0.1\n"), "'forces[0].frction': unknown key");
+  const std::string w = f + "stiffness = 1\n[[forces.walls]]\n";
+  EXPECT_HAS(error_of(w), "'forces[0].walls[0].type': missing required key");
+  EXPECT_HAS(error_of(w + "type = \"cone\"\n"), "expected one of \"plane\", \"box\", \"sphere\", \"cylinder\"");
+  EXPECT_HAS(error_of(w + "type = \"plane\"\nnormal = [0, 0, 0]\n"),
+             "'forces[0].walls[0].normal': expected a non-zero vector");
+  EXPECT_HAS(error_of(w + "type = \"box\"\nmin = [0, 0, 0]\n"), "'forces[0].walls[0].max': missing required key");
+  EXPECT_HAS(error_of(w + "type = \"box\"\nmin = [0, 0, 0]\nmax = [1, 0, 1]\n"), "'forces[0].walls[0].max'");
+  EXPECT_HAS(error_of(w + "type = \"box\"\nmin = [0, 0, 0]\nmax = [1, 1, 1]\ninside = false\nopen_top = true\n"),
+             "'forces[0].walls[0].open_top': expected only on a container");
+  EXPECT_HAS(error_of(w + "type = \"sphere\"\n"), "'forces[0].walls[0].radius': missing required key");
+  EXPECT_HAS(error_of(w + "type = \"cylinder\"\nradius = 1\nheight = -1\n"),
+             "'forces[0].walls[0].height': expected a number > 0");
+  EXPECT_HAS(error_of(w + "type = \"plane\"\nradius = 1\n"), "'forces[0].walls[0].radius': unknown key");
+  // Contacts need radii, and the step must resolve them.
+  EXPECT_HAS(error_of("[[bodies]]\nposition = [0, 0, 1]\n[[forces]]\ntype = \"granular\"\nstiffness = 1\n"),
+             "particles need radii");
+  EXPECT_HAS(error_of("[simulation]\ndt = 1\n" + f + "stiffness = 1\n"), "simulation.dt: too large for the granular");
+  // Integrators that cannot carry the spins or need Jacobians are refused.
+  EXPECT_HAS(error_of("[simulation]\nintegrator = \"boris\"\ndt = 1e-4\n" + f + "stiffness = 1\n"),
+             "'boris' does not integrate");
+  EXPECT_HAS(error_of("[simulation]\nintegrator = \"backward-euler\"\ndt = 1e-4\n" + f + "stiffness = 1\n"),
+             "cannot supply a Jacobian");
+}
+
+TEST(SceneErrors, GrainLatticeKeys) {
+  const std::string g = "[[generators]]\ntype = \"grain_lattice\"\n";
+  EXPECT_HAS(error_of(g + "counts = [1, 2]\nradius_min = 0.1\n"), "'generators[0].counts': expected 3 integers");
+  EXPECT_HAS(error_of(g + "counts = [1, 2.5, 1]\nradius_min = 0.1\n"), "expected whole numbers");
+  EXPECT_HAS(error_of(g + "counts = [1, 0, 1]\nradius_min = 0.1\n"), "'generators[0].counts'");
+  EXPECT_HAS(error_of(g + "jitter = 1\nradius_min = 0.1\n"), "'generators[0].jitter': expected a number in [0, 1)");
+  EXPECT_HAS(error_of(g + "radius_min = 0.2\nradius_max = 0.1\n"),
+             "'generators[0].radius_max': expected a number >= radius_min");
+  EXPECT_HAS(error_of(g + "radius_max = 0.1\n"), "'generators[0].radius_max': expected radius_min with it");
+  EXPECT_HAS(error_of(g + "radius_min = 0.6\n"), "spacing 1 is below the largest diameter 1.2");
+  EXPECT_HAS(error_of(g), "grains need a radius");
+}
+
 TEST(SceneErrors, EmFieldKeys) {
   const std::string f = "[[forces]]\ntype = \"em_field\"\n";
   EXPECT_HAS(error_of(f), "bad.toml:1:1: key 'forces[0].electric': missing required key");

@@ -42,16 +42,23 @@ int info(const std::string& path, const std::vector<std::string>& sets) {
     std::printf("attributes\n");
     for (Attr a : st.attributes()) {
       const AttrInfo& i = attr_info(a);
-      std::printf("  %-13s %d x %-6s %3d B/particle\n", std::string(i.name).c_str(), i.components, type_name(i.type),
-                  i.bytes());
+      const int rows = st.rows(a);
+      std::printf("  %-13s %d x %-6s %3d B/particle%s\n", std::string(i.name).c_str(), rows, type_name(i.type),
+                  rows * i.bytes_per_component(),
+                  rows != i.components ? (a == Attr::Position   ? " (with the integrated rotation vector)"
+                                          : a == Attr::Velocity ? " (with the angular velocity)"
+                                                                : " (with the angular acceleration)")
+                                       : "");
     }
     if (!st.has(Attr::Mass)) std::printf("  mass          uniform, one scalar (%g), no array\n", st.uniform_mass());
+    const int last_good = 16 * st.rows(Attr::Position);
     if (scene.system.rollback)
       std::printf(
-          "  last good     2 x 3 x f64     48 B/particle (position and velocity of the step's start; "
-          "simulation.rollback = false drops them)\n");
+          "  last good     2 x %d x f64    %3d B/particle (position and velocity of the step's start; "
+          "simulation.rollback = false drops them)\n",
+          st.rows(Attr::Position), last_good);
     std::printf("bytes       %zu per particle in the store%s\n",
-                st.bytes_per_particle() + (scene.system.rollback ? 48 : 0),
+                st.bytes_per_particle() + (scene.system.rollback ? static_cast<std::size_t>(last_good) : 0),
                 scene.system.rollback ? " (with the last good state)" : "");
     if (const double b = sys->spatial_bytes_per_particle(); b > 0)
       std::printf("            %.1f per particle in spatial structures\n", b);

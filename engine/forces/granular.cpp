@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 
@@ -21,20 +22,62 @@ using detail::ContactLaw;
 using detail::ContactOut;
 using detail::Surface;
 
-// The history as committed: for particle index i, its owned contacts are
-// entries[start[i] .. start[i + 1]).
+// Contact histories in blocks of kBlock particles, each block's owned
+// contacts in particle order: blocks are written by one task each (so any
+// thread count writes the same), and swapped, not copied, when a step is
+// committed.
+constexpr std::size_t kBlock = 256;
+
+struct HistoryBlock {
+  std::vector<std::uint32_t> start;  // kBlock + 1 offsets into entries
+  std::vector<Granular::Contact> entries;
+};
+
+struct History {
+  std::vector<HistoryBlock> blocks;
+  std::size_t n = 0;
+  std::span<const Granular::Contact> of(std::size_t i) const {
+    if (i >= n) return {};
+    const HistoryBlock& b = blocks[i / kBlock];
+    const std::size_t l = i % kBlock;
+    return {b.entries.data() + b.start[l], b.start[l + 1] - b.start[l]};
+  }
+  void resize(std::size_t count) {
+    n = count;
+    blocks.resize((count + kBlock - 1) / kBlock);
+  }
+  std::size_t size() const {
+    std::size_t c = 0;
+    for (const HistoryBlock& b : blocks) c += b.entries.size();
+    return c;
+  }
+  std::size_t bytes() const {
+    std::size_t c = 0;
+    for (const HistoryBlock& b : blocks)
+      c += b.entries.capacity() * sizeof(Granular::Contact) + b.start.capacity() * sizeof(std::uint32_t);
+    return c;
+  }
+};
+
 struct Granular::Impl {
   ContactLaw law{};
   std::vector<Surface> surfaces;
   PeriodicBox box{};
-  std::vector<std::uint32_t> start{0};
-  std::vector<Contact> entries;
+  History committed;
   double t_commit = 0.0;
+  // The histories of the last evaluation (accumulate), for the state it
+  // evaluated: when that is the committed state (leapfrog's closing
+  // evaluation), end_step takes them instead of a second pass.
+  mutable History trial;
+  mutable double trial_t = -1.0;
+  mutable std::uint64_t trial_x = 0;  // fingerprint of the positions evaluated
+  // sqrt(m* k_n) of every pair and of every wall contact, for Hooke with
+  // one mass (0: computed per contact).
+  mutable double sqrt_mk = 0.0, sqrt_mk_wall = 0.0;
 
   const Contact* find(std::size_t owner, std::uint64_t partner) const {
-    if (owner + 1 >= start.size()) return nullptr;
-    for (std::uint32_t k = start[owner]; k < start[owner + 1]; ++k)
-      if (entries[k].partner == partner) return &entries[k];
+    for (const Contact& c : committed.of(owner))
+      if (c.partner == partner) return &c;
     return nullptr;
   }
 };
@@ -74,11 +117,12 @@ void for_each_contact(const Granular::Impl& impl, const View& w, std::size_t i, 
     const std::size_t a = owner ? i : j, b = owner ? j : i;
     const double dist = std::sqrt(d2);
     // n from b to a: the displacement i -> j is (dx, dy, dz).
-    const double sign = owner ? -1.0 : 1.0;
+    const double scale = (owner ? -1.0 : 1.0) / dist;
     ContactIn in{};
-    in.n[0] = sign * dx / dist;
-    in.n[1] = sign * dy / dist;
-    in.n[2] = sign * dz / dist;
+    in.n[0] = scale * dx;
+    in.n[1] = scale * dy;
+    in.n[2] = scale * dz;
+    in.sqrt_mk = impl.sqrt_mk;
     in.delta = reach - dist;
     const double ma = s.mass(a), mb = s.mass(b);
     in.mstar = ma * mb / (ma + mb);
@@ -121,6 +165,7 @@ void for_each_contact(const Granular::Impl& impl, const View& w, std::size_t i, 
       for (int c = 0; c < 3; ++c) in.slip[c] = h->slip[c], in.roll[c] = h->roll[c];
     }
     in.tau = tau;
+    in.sqrt_mk = impl.sqrt_mk_wall;
     ContactOut o = detail::contact(impl.law, in);
     o.overlap = in.delta / ri;
     f(o, wall_id, true);
@@ -181,35 +226,82 @@ std::string Granular::describe() const {
   if (d_.normal_damping < 0.0) out += " (restitution " + format_number(d_.restitution) + ")";
   out += d_.limit_damping ? ", never attractive" : ", attractive damping allowed";
   out += ", friction " + format_number(d_.friction) + ", rolling " + format_number(d_.rolling_friction);
-  out += ", " + std::to_string(impl_->surfaces.size()) + " wall surface(s)";
+  out += ", " + std::to_string(impl_->surfaces.size()) + " wall surface(s); contact history " +
+         std::to_string(sizeof(Contact)) + " B per contact, kept twice (committed and trial)";
   return out;
 }
+
+namespace {
+
+std::uint64_t bits_of(double v) {
+  std::uint64_t u;
+  std::memcpy(&u, &v, sizeof u);
+  return u;
+}
+
+// A fingerprint of particle i's position (combined by xor: any order).
+std::uint64_t position_print(const ForceState& s, std::size_t i) {
+  const std::size_t st = s.stride();
+  return (bits_of(s.x[i]) * 0x9E3779B97F4A7C15ull) ^ (bits_of(s.x[st + i]) * 0xC2B2AE3D27D4EB4Full) ^
+         (bits_of(s.x[2 * st + i]) * 0x165667B19E3779F9ull) ^ (i * 0x27D4EB2F165667C5ull);
+}
+
+}  // namespace
 
 void Granular::accumulate(const ForceState& s, double* a) const {
   if (!s.neighbors) throw std::logic_error("granular: no neighbour search");
   const View w = view_of(s);
-  const std::size_t st = w.st;
+  const std::size_t st = w.st, n = s.n();
   const double tau = s.t - impl_->t_commit;
-  parallel_for(s.n(), kGrain, [&](std::size_t b, std::size_t e) {
-    for (std::size_t i = b; i < e; ++i) {
-      double f[3] = {0.0, 0.0, 0.0}, tq[3] = {0.0, 0.0, 0.0};
-      for_each_contact(*impl_, w, i, max_radius_, tau, [&](const ContactOut& o, std::uint64_t, bool owner) {
+  prepare(s.store);
+  History& trial = impl_->trial;
+  trial.resize(n);
+  std::vector<std::uint64_t> prints(trial.blocks.size());
+  parallel_for(trial.blocks.size(), 1, [&](std::size_t b0, std::size_t b1) {
+    for (std::size_t b = b0; b < b1; ++b) {
+      HistoryBlock& hb = trial.blocks[b];
+      hb.entries.clear();
+      hb.start.assign(kBlock + 1, 0);
+      std::uint64_t print = 0;
+      const std::size_t end = std::min(n, (b + 1) * kBlock);
+      for (std::size_t i = b * kBlock; i < end; ++i) {
+        double f[3] = {0.0, 0.0, 0.0}, tq[3] = {0.0, 0.0, 0.0};
+        for_each_contact(*impl_, w, i, max_radius_, tau, [&](const ContactOut& o, std::uint64_t partner, bool owner) {
+          if (owner) {
+            hb.entries.push_back({partner, {o.slip[0], o.slip[1], o.slip[2]}, {o.roll[0], o.roll[1], o.roll[2]}});
+            for (int c = 0; c < 3; ++c) f[c] += o.f[c], tq[c] += o.torque_a[c];
+          } else {
+            for (int c = 0; c < 3; ++c) f[c] -= o.f[c], tq[c] += o.torque_b[c];
+          }
+        });
+        hb.start[i - b * kBlock + 1] = static_cast<std::uint32_t>(hb.entries.size());
+        print ^= position_print(s, i);
+        const double m = s.mass(i), r = w.radius(i);
+        const double inv_m = 1.0 / m, inv_i = 1.0 / (0.4 * m * r * r);
         for (int c = 0; c < 3; ++c) {
-          f[c] += owner ? o.f[c] : -o.f[c];
-          tq[c] += owner ? o.torque_a[c] : o.torque_b[c];
+          a[c * st + i] += f[c] * inv_m;
+          a[(3 + c) * st + i] += tq[c] * inv_i;
         }
-      });
-      const double m = s.mass(i), r = w.radius(i);
-      const double inertia = 0.4 * m * r * r;
-      for (int c = 0; c < 3; ++c) {
-        a[c * st + i] += f[c] / m;
-        a[(3 + c) * st + i] += tq[c] / inertia;
       }
+      for (std::size_t l = end - b * kBlock + 1; l <= kBlock; ++l) hb.start[l] = hb.start[end - b * kBlock];
+      prints[b] = print;
     }
   });
+  std::uint64_t print = 0;
+  for (std::uint64_t p : prints) print ^= p;
+  impl_->trial_t = s.t;
+  impl_->trial_x = print;
+}
+
+void Granular::prepare(const ParticleStore& store) const {
+  const bool uniform = !store.has(Attr::Mass) && d_.model == GranularModel::Hooke;
+  const double m = store.uniform_mass();
+  impl_->sqrt_mk = uniform ? std::sqrt(0.5 * m * impl_->law.kn) : 0.0;
+  impl_->sqrt_mk_wall = uniform ? std::sqrt(m * impl_->law.kn) : 0.0;
 }
 
 double Granular::potential(const ForceState& s) const {
+  prepare(s.store);
   if (!s.neighbors) return 0.0;
   const View w = view_of(s);
   const double tau = s.t - impl_->t_commit;
@@ -222,66 +314,55 @@ double Granular::potential(const ForceState& s) const {
   });
 }
 
-void Granular::end_step(const ForceState& s, double dt) {
-  // The history of every owned contact at the committed state, gathered per
-  // block of particles and joined in index order: the same for any threads.
-  const View w = view_of(s);
+void Granular::end_step(const ForceState& s, double) {
+  // The committed state's histories: those of the last evaluation when it
+  // evaluated exactly these positions at this time (leapfrog, with the
+  // half-step velocities there, as LAMMPS's velocity Verlet), else one
+  // more pass that records them (and whose accelerations are thrown away).
   const std::size_t n = s.n();
-  const std::size_t blocks = (n + kReduceBlock - 1) / kReduceBlock;
-  std::vector<std::vector<Contact>> parts(blocks);
-  std::vector<std::uint32_t> counts(n, 0);
-  const double tau = s.t - impl_->t_commit;
-  (void)dt;
-  parallel_for(blocks, 1, [&](std::size_t b0, std::size_t b1) {
-    for (std::size_t b = b0; b < b1; ++b)
-      for (std::size_t i = b * kReduceBlock; i < std::min(n, (b + 1) * kReduceBlock); ++i)
-        for_each_contact(*impl_, w, i, max_radius_, tau, [&](const ContactOut& o, std::uint64_t partner, bool owner) {
-          if (!owner) return;
-          Contact c{partner, {o.slip[0], o.slip[1], o.slip[2]}, {o.roll[0], o.roll[1], o.roll[2]}};
-          parts[b].push_back(c);
-          ++counts[i];
-        });
-  });
-  std::vector<std::uint32_t> start(n + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) start[i + 1] = start[i] + counts[i];
-  std::vector<Contact> entries;
-  entries.reserve(start[n]);
-  for (auto& p : parts) entries.insert(entries.end(), p.begin(), p.end());
-  impl_->start = std::move(start);
-  impl_->entries = std::move(entries);
+  std::uint64_t print = 0;
+  for (std::size_t i = 0; i < n; ++i) print ^= position_print(s, i);
+  if (!(impl_->trial_t == s.t && impl_->trial_x == print && impl_->trial.n == n)) {
+    std::vector<double> scratch(s.store.state_len(), 0.0);
+    accumulate(s, scratch.data());
+  }
+  std::swap(impl_->committed, impl_->trial);
+  impl_->trial_t = -1.0;
   impl_->t_commit = s.t;
 }
 
 void Granular::on_reindex(std::span<const std::uint32_t> old_index, std::size_t) {
   // Entries are keyed by the partner's id, so only the owners move.
-  const Impl& old = *impl_;
+  const History& old = impl_->committed;
+  History moved;
+  moved.resize(old_index.size());
   const std::size_t n = old_index.size();
-  std::vector<std::uint32_t> start(n + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t o = old_index[i];
-    start[i + 1] = start[i] + (o + 1 < old.start.size() ? old.start[o + 1] - old.start[o] : 0);
-  }
-  std::vector<Contact> entries(start[n]);
-  parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
-    for (std::size_t i = b; i < e; ++i) {
-      const std::size_t o = old_index[i];
-      if (o + 1 >= old.start.size()) continue;
-      std::copy(old.entries.begin() + old.start[o], old.entries.begin() + old.start[o + 1], entries.begin() + start[i]);
+  parallel_for(moved.blocks.size(), 1, [&](std::size_t b0, std::size_t b1) {
+    for (std::size_t b = b0; b < b1; ++b) {
+      HistoryBlock& hb = moved.blocks[b];
+      hb.start.assign(kBlock + 1, 0);
+      const std::size_t end = std::min(n, (b + 1) * kBlock);
+      for (std::size_t i = b * kBlock; i < end; ++i) {
+        const auto list = old.of(old_index[i]);
+        hb.entries.insert(hb.entries.end(), list.begin(), list.end());
+        hb.start[i - b * kBlock + 1] = static_cast<std::uint32_t>(hb.entries.size());
+      }
+      for (std::size_t l = end - b * kBlock + 1; l <= kBlock; ++l) hb.start[l] = hb.start[end - b * kBlock];
     }
   });
-  impl_->start = std::move(start);
-  impl_->entries = std::move(entries);
+  impl_->committed = std::move(moved);
+  impl_->trial_t = -1.0;
 }
 
-std::span<const Granular::Contact> Granular::contacts_of(std::size_t i) const {
-  if (i + 1 >= impl_->start.size()) return {};
-  return {impl_->entries.data() + impl_->start[i], impl_->start[i + 1] - impl_->start[i]};
-}
+std::span<const Granular::Contact> Granular::contacts_of(std::size_t i) const { return impl_->committed.of(i); }
 
-std::size_t Granular::contact_count() const { return impl_->entries.size(); }
+std::size_t Granular::contact_count() const { return impl_->committed.size(); }
+
+std::size_t Granular::bytes() const { return impl_->committed.bytes() + impl_->trial.bytes(); }
 
 void Granular::measures(const ForceState& s, std::vector<std::pair<std::string, double>>& out) const {
   if (!s.neighbors || s.n() == 0) return;
+  prepare(s.store);
   const View w = view_of(s);
   const double tau = s.t - impl_->t_commit;
   const std::size_t nsurf = impl_->surfaces.size();

@@ -33,7 +33,8 @@ struct ContactIn {
   const double* wb;  // omega of b or null (a wall)
   double slip[3];    // history at its last commit (zeros for a new contact)
   double roll[3];
-  double tau;  // time since the history's commit
+  double tau;      // time since the history's commit
+  double sqrt_mk;  // sqrt(m* k_n) when the caller knows it (uniform mass, Hooke), else 0
 };
 
 struct ContactOut {
@@ -47,8 +48,10 @@ struct ContactOut {
   double overlap;  // delta over the smaller radius (set by the caller)
 };
 
-inline double dot3(const double* a, const double* b) { return (a[0] * b[0] + a[1] * b[1]) + a[2] * b[2]; }
-inline void cross3(const double* a, const double* b, double* o) {
+[[gnu::always_inline]] inline double dot3(const double* a, const double* b) {
+  return (a[0] * b[0] + a[1] * b[1]) + a[2] * b[2];
+}
+[[gnu::always_inline]] inline void cross3(const double* a, const double* b, double* o) {
   o[0] = a[1] * b[2] - a[2] * b[1];
   o[1] = a[2] * b[0] - a[0] * b[2];
   o[2] = a[0] * b[1] - a[1] * b[0];
@@ -56,7 +59,7 @@ inline void cross3(const double* a, const double* b, double* o) {
 
 // The old spring, turned into the present tangent plane with its length kept
 // (the contact plane rotates as the pair rolls round each other).
-inline void to_tangent_plane(double* s, const double* n) {
+[[gnu::always_inline]] inline void to_tangent_plane(double* s, const double* n) {
   const double len2 = dot3(s, s);
   if (len2 == 0.0) return;
   const double along = dot3(s, n);
@@ -68,7 +71,7 @@ inline void to_tangent_plane(double* s, const double* n) {
   }
 }
 
-inline ContactOut contact(const ContactLaw& law, ContactIn in) {
+[[gnu::always_inline]] inline ContactOut contact(const ContactLaw& law, const ContactIn& in) {
   ContactOut o{};
   const double* n = in.n;
   const double d = in.delta;
@@ -112,11 +115,11 @@ inline ContactOut contact(const ContactLaw& law, ContactIn in) {
   const double gamma_t = law.ct * gamma_n;
   double ft[3];
   for (int c = 0; c < 3; ++c) ft[c] = -tangential_k * s[c] - gamma_t * vt[c];
-  const double ft_len = std::sqrt(dot3(ft, ft));
+  const double ft2 = dot3(ft, ft);
   const double cap = law.mu * o.fn;
-  if (ft_len > cap) {
+  if (ft2 > cap * cap) {
     // Sliding: the force sits on the cone and the spring is what holds it.
-    const double scale = ft_len > 0.0 ? cap / ft_len : 0.0;
+    const double scale = cap / std::sqrt(ft2);
     for (int c = 0; c < 3; ++c) {
       ft[c] *= scale;
       s[c] = tangential_k > 0.0 ? -(ft[c] + gamma_t * vt[c]) / tangential_k : 0.0;

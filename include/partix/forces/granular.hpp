@@ -112,6 +112,8 @@ class Granular final : public ForceKernel {
   static constexpr std::uint64_t kWallId = ~std::uint64_t{0};
   std::span<const Contact> contacts_of(std::size_t i) const;
   std::size_t contact_count() const;
+  /// Bytes of the contact history (entries and offsets).
+  std::size_t bytes() const;
   const GranularDesc& desc() const { return d_; }
   /// Dimensionless normal damping in use.
   double damping() const { return c_; }
@@ -121,6 +123,7 @@ class Granular final : public ForceKernel {
   struct Impl;
 
  private:
+  void prepare(const ParticleStore& store) const;
   GranularDesc d_;
   double max_radius_;
   double c_;  ///< dimensionless normal damping

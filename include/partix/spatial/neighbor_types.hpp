@@ -57,7 +57,8 @@ struct Displacement {
   double dx = 0.0, dy = 0.0, dz = 0.0, d2 = 0.0;
 };
 
-inline Displacement displacement(const PointsView& p, std::size_t i, std::size_t j, const PeriodicBox& box) {
+[[gnu::always_inline]] inline Displacement displacement(const PointsView& p, std::size_t i, std::size_t j,
+                                                        const PeriodicBox& box) {
   double d[3];
   for (int c = 0; c < 3; ++c) {
     d[c] = p(j, c) - p(i, c);
