@@ -24,14 +24,13 @@ struct Grain {
 };
 
 std::unique_ptr<System> grains(const GranularDesc& g, double dt, const std::vector<Grain>& ps, double r, double m,
-                               Vec3 gravity = {}, double skin_fraction = 0.2, int threads = 0) {
+                               Vec3 gravity = {}, const std::string& integrator = "leapfrog") {
   SystemDesc d;
   d.dt = dt;
-  d.integrator = "leapfrog";
+  d.integrator = integrator;
   d.uniform_mass = m;
   d.attributes = {Attr::Radius};
-  d.neighbors.skin = skin_fraction * r;
-  d.threads = threads;
+  d.neighbors.skin = 0.2 * r;
   auto sys = std::make_unique<System>(d);
   std::vector<double> x, y, z, vx, vy, vz, rad;
   for (const Grain& p : ps) {
@@ -53,9 +52,11 @@ double omega(const System& s, std::size_t i, int c) { return s.store().angular_v
 struct Collision {
   double e, duration, peak;
 };
-Collision collide(const GranularDesc& g, double r, double m, double v, double dt) {
+Collision collide(const GranularDesc& g, double r, double m, double v, double dt,
+                  const std::string& integrator = "leapfrog") {
   const double gap = 0.05 * r;
-  auto sys = grains(g, dt, {{{-r - gap, 0, 0}, {0.5 * v, 0, 0}}, {{r + gap, 0, 0}, {-0.5 * v, 0, 0}}}, r, m);
+  auto sys =
+      grains(g, dt, {{{-r - gap, 0, 0}, {0.5 * v, 0, 0}}, {{r + gap, 0, 0}, {-0.5 * v, 0, 0}}}, r, m, {}, integrator);
   double duration = 0.0, peak = 0.0;
   bool touched = false;
   for (int k = 0; k < 10000000; ++k) {
@@ -123,6 +124,16 @@ TEST(Granular, HookeCollisionDeliversRestitutionAndContactTime) {
         EXPECT_NEAR(col.duration / tc, 1.0, 0.01) << "e " << e << " v " << v << " clamp " << clamp;
       }
     }
+}
+
+// Methods whose last evaluation is not the committed state take their
+// histories from one more pass: the rebound is the same.
+TEST(Granular, OtherIntegratorsDeliverTheRestitutionToo) {
+  const double r = 0.5, m = 1.0, k = 1e4, e = 0.5;
+  GranularDesc g{.stiffness = k, .restitution = e, .friction = 0.3};
+  const double tc = kPi * std::sqrt(0.5 * m / k);
+  for (const char* method : {"rk4", "semi-implicit-euler", "yoshida4", "midpoint"})
+    EXPECT_NEAR(collide(g, r, m, 1.0, tc / 2000.0, method).e, e, 1e-3) << method;
 }
 
 TEST(Granular, HertzLammpsExampleCollision) {
@@ -247,11 +258,11 @@ TEST(Granular, SettledPileLosesEnergyAndStaysAtRest) {
 TEST(Granular, SameBitsWithOneTwoAndThreeThreads) {
   std::uint64_t first = 0;
   for (int threads : {1, 2, 3}) {
-    SceneDesc s = pile_scene(6, 4);
+    SceneDesc s = pile_scene(10, 8);  // 800 grains: several history blocks
     s.system.threads = threads;
     s.system.neighbors.reorder_every = 50;
     auto sys = build_system(s);
-    for (int k = 0; k < 400; ++k) sys->step();
+    for (int k = 0; k < 300; ++k) sys->step();
     const std::uint64_t h = full_hash(sys->store());
     if (threads == 1) first = h;
     EXPECT_EQ(h, first) << threads << " threads";
@@ -311,6 +322,35 @@ TEST(Granular, TimeStepGuardRefusesAndWarns) {
   EXPECT_NE(sys->warnings()[0].find("t_c"), std::string::npos);
   s.system.dt = 1e-4;
   EXPECT_TRUE(build_system(s)->warnings().empty());
+}
+
+// A floor rising at constant speed carries a grain at its speed and bears
+// its weight, which the diagnostics report as the wall's force.
+TEST(Granular, MovingFloorCarriesAGrainAndReportsItsWeight) {
+  const double r = 0.1, m = 2.0, k = 1e5, g = 9.81, up = 0.2;
+  GranularDesc gd{.stiffness = k, .restitution = 0.3, .friction = 0.5};
+  gd.walls.push_back(
+      {.kind = GranularWall::Kind::Plane, .point = {0, 0, 0}, .normal = {0, 0, 1}, .velocity = {0, 0, up}});
+  auto sys = grains(gd, 1e-4, {{{0, 0, r - m * g / k}, {0, 0, up}}}, r, m, {0, 0, -g});
+  for (int s = 0; s < 20000; ++s) sys->step();
+  EXPECT_NEAR(test::velocity(*sys, 0).z, up, 1e-6);
+  EXPECT_NEAR(test::position(*sys, 0).z, up * sys->time() + r - m * g / k, 1e-6);
+  double force = -1.0;
+  for (const auto& [name, v] : sys->diagnostics().extra)
+    if (name == "wall0_force") force = v;
+  EXPECT_NEAR(force / (m * g), 1.0, 1e-6);
+}
+
+// A grain outside an open-topped box, touching a side wall from outside,
+// is held outside (walls are thin and two-sided), not pulled in.
+TEST(Granular, ContainerWallsHoldGrainsOnTheSideTheyAreOn) {
+  const double r = 0.1, m = 1.0, k = 1e5;
+  GranularDesc gd{.stiffness = k, .restitution = 0.5, .friction = 0.0};
+  gd.walls.push_back({.kind = GranularWall::Kind::Box, .min = {0, 0, 0}, .max = {1, 1, 1}, .open_top = true});
+  auto sys = grains(gd, 1e-4, {{{-0.05, 0.5, 0.5}, {0.5, 0, 0}}}, r, m);
+  for (int s = 0; s < 3000; ++s) sys->step();
+  EXPECT_LT(test::position(*sys, 0).x, -r);
+  EXPECT_LT(test::velocity(*sys, 0).x, 0.0);
 }
 
 TEST(Granular, MovingWallsAndContainersHoldGrains) {

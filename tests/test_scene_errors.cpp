@@ -173,7 +173,8 @@ TEST(SceneErrors, GranularKeys) {
              "'forces[0].poisson_ratio': expected a number in [0, 0.5)");
   EXPECT_HAS(error_of(f + "stiffness = 1\nyoungs_modulus = 1\n"),
              "'forces[0].youngs_modulus': expected only with model");
-  EXPECT_HAS(error_of(f + "stiffness = 1\nrestitution = 0\n"), "'forces[0].restitution': expected a number in (0, 1]");
+  EXPECT_HAS(error_of(f + "stiffness = 1\nrestitution = 0\n"),
+             "'forces[0].restitution': expected a number in [0.01, 1]");
   EXPECT_HAS(error_of(f + "stiffness = 1\nrestitution = 0.5\nnormal_damping = 1\n"), "not both");
   EXPECT_HAS(error_of(f + "stiffness = 1\nfriction = -0.1\n"), "'forces[0].friction': expected a number >= 0");
   EXPECT_HAS(error_of(f + "stiffness = 1\nlimit_damping = 1\n"), "expected true or false");
@@ -196,11 +197,15 @@ TEST(SceneErrors, GranularKeys) {
   // Contacts need radii, and the step must resolve them.
   EXPECT_HAS(error_of("[[bodies]]\nposition = [0, 0, 1]\n[[forces]]\ntype = \"granular\"\nstiffness = 1\n"),
              "particles need radii");
-  EXPECT_HAS(error_of("[simulation]\ndt = 1\n" + f + "stiffness = 1\n"), "simulation.dt: too large for the granular");
+  EXPECT_HAS(error_of(f + "stiffness = 1\n"), "simulation.neighbor_skin: granular contacts need a neighbour skin");
+  EXPECT_HAS(error_of("[simulation]\ndt = 1\nneighbor_skin = 0.01\n" + f + "stiffness = 1\n"),
+             "simulation.dt: too large for the granular");
   // Integrators that cannot carry the spins or need Jacobians are refused.
-  EXPECT_HAS(error_of("[simulation]\nintegrator = \"boris\"\ndt = 1e-4\n" + f + "stiffness = 1\n"),
-             "'boris' does not integrate");
-  EXPECT_HAS(error_of("[simulation]\nintegrator = \"backward-euler\"\ndt = 1e-4\n" + f + "stiffness = 1\n"),
+  EXPECT_HAS(
+      error_of("[simulation]\nintegrator = \"boris\"\ndt = 1e-4\nneighbor_skin = 0.01\n" + f + "stiffness = 1\n"),
+      "'boris' does not integrate");
+  EXPECT_HAS(error_of("[simulation]\nintegrator = \"backward-euler\"\ndt = 1e-4\nneighbor_skin = 0.01\n" + f +
+                      "stiffness = 1\n"),
              "cannot supply a Jacobian");
 }
 

@@ -71,9 +71,6 @@ struct Granular::Impl {
   mutable History trial;
   mutable double trial_t = -1.0;
   mutable std::uint64_t trial_x = 0;  // fingerprint of the positions evaluated
-  // sqrt(m* k_n) of every pair and of every wall contact, for Hooke with
-  // one mass (0: computed per contact).
-  mutable double sqrt_mk = 0.0, sqrt_mk_wall = 0.0;
 
   const Contact* find(std::size_t owner, std::uint64_t partner) const {
     for (const Contact& c : committed.of(owner))
@@ -84,8 +81,6 @@ struct Granular::Impl {
 
 namespace {
 
-constexpr std::size_t kGrain = 512;  // contacts cost ~1 us per particle: small tasks balance
-
 // Everything one particle's contact loop needs of a state.
 struct View {
   const ForceState& s;
@@ -93,6 +88,9 @@ struct View {
   const double* r;
   const std::uint64_t* id;
   const double* w;  // omega blocks
+  // sqrt(m* k_n) of every pair and of every wall contact, for Hooke with
+  // one mass (0: computed per contact).
+  double sqrt_mk = 0.0, sqrt_mk_wall = 0.0;
   double radius(std::size_t i) const { return r[i]; }
   void omega(std::size_t i, double* o) const {
     for (int c = 0; c < 3; ++c) o[c] = w[c * st + i];
@@ -122,7 +120,7 @@ void for_each_contact(const Granular::Impl& impl, const View& w, std::size_t i, 
     in.n[0] = scale * dx;
     in.n[1] = scale * dy;
     in.n[2] = scale * dz;
-    in.sqrt_mk = impl.sqrt_mk;
+    in.sqrt_mk = w.sqrt_mk;
     in.delta = reach - dist;
     const double ma = s.mass(a), mb = s.mass(b);
     in.mstar = ma * mb / (ma + mb);
@@ -153,7 +151,7 @@ void for_each_contact(const Granular::Impl& impl, const View& w, std::size_t i, 
     for (int c = 0; c < 3; ++c) in.n[c] = hit.n[c];
     in.delta = hit.delta;
     in.mstar = s.mass(i);
-    in.rstar = ri;
+    in.rstar = hit.rstar > 0.0 ? hit.rstar : ri;
     in.arm_a = ri - in.delta;
     in.arm_b = 0.0;
     const Vec3& vw = impl.surfaces[k].velocity;
@@ -165,15 +163,22 @@ void for_each_contact(const Granular::Impl& impl, const View& w, std::size_t i, 
       for (int c = 0; c < 3; ++c) in.slip[c] = h->slip[c], in.roll[c] = h->roll[c];
     }
     in.tau = tau;
-    in.sqrt_mk = impl.sqrt_mk_wall;
+    in.sqrt_mk = w.sqrt_mk_wall;
     ContactOut o = detail::contact(impl.law, in);
     o.overlap = in.delta / ri;
     f(o, wall_id, true);
   }
 }
 
-View view_of(const ForceState& s) {
-  return {s, s.stride(), s.store.scalar(Attr::Radius), s.store.ids(), s.v + 3 * s.stride()};
+View view_of(const ForceState& s, const ContactLaw& law) {
+  if (!s.store.spin()) throw std::logic_error("granular: the store holds no spins (ParticleStore::enable_spin)");
+  View w{s, s.stride(), s.store.scalar(Attr::Radius), s.store.ids(), s.v + 3 * s.stride()};
+  if (!s.store.has(Attr::Mass) && law.model == GranularModel::Hooke) {
+    const double m = s.store.uniform_mass();
+    w.sqrt_mk = std::sqrt(0.5 * m * law.kn);
+    w.sqrt_mk_wall = std::sqrt(m * law.kn);
+  }
+  return w;
 }
 
 }  // namespace
@@ -250,10 +255,9 @@ std::uint64_t position_print(const ForceState& s, std::size_t i) {
 
 void Granular::accumulate(const ForceState& s, double* a) const {
   if (!s.neighbors) throw std::logic_error("granular: no neighbour search");
-  const View w = view_of(s);
+  const View w = view_of(s, impl_->law);
   const std::size_t st = w.st, n = s.n();
   const double tau = s.t - impl_->t_commit;
-  prepare(s.store);
   History& trial = impl_->trial;
   trial.resize(n);
   std::vector<std::uint64_t> prints(trial.blocks.size());
@@ -277,7 +281,8 @@ void Granular::accumulate(const ForceState& s, double* a) const {
         hb.start[i - b * kBlock + 1] = static_cast<std::uint32_t>(hb.entries.size());
         print ^= position_print(s, i);
         const double m = s.mass(i), r = w.radius(i);
-        const double inv_m = 1.0 / m, inv_i = 1.0 / (0.4 * m * r * r);
+        const double inertia = 0.4 * m * r * r;
+        const double inv_m = 1.0 / m, inv_i = inertia > 0.0 ? 1.0 / inertia : 0.0;
         for (int c = 0; c < 3; ++c) {
           a[c * st + i] += f[c] * inv_m;
           a[(3 + c) * st + i] += tq[c] * inv_i;
@@ -293,17 +298,9 @@ void Granular::accumulate(const ForceState& s, double* a) const {
   impl_->trial_x = print;
 }
 
-void Granular::prepare(const ParticleStore& store) const {
-  const bool uniform = !store.has(Attr::Mass) && d_.model == GranularModel::Hooke;
-  const double m = store.uniform_mass();
-  impl_->sqrt_mk = uniform ? std::sqrt(0.5 * m * impl_->law.kn) : 0.0;
-  impl_->sqrt_mk_wall = uniform ? std::sqrt(m * impl_->law.kn) : 0.0;
-}
-
 double Granular::potential(const ForceState& s) const {
-  prepare(s.store);
   if (!s.neighbors) return 0.0;
-  const View w = view_of(s);
+  const View w = view_of(s, impl_->law);
   const double tau = s.t - impl_->t_commit;
   return deterministic_sum(s.n(), [&](std::size_t i) {
     double e = 0.0;
@@ -362,8 +359,7 @@ std::size_t Granular::bytes() const { return impl_->committed.bytes() + impl_->t
 
 void Granular::measures(const ForceState& s, std::vector<std::pair<std::string, double>>& out) const {
   if (!s.neighbors || s.n() == 0) return;
-  prepare(s.store);
-  const View w = view_of(s);
+  const View w = view_of(s, impl_->law);
   const double tau = s.t - impl_->t_commit;
   const std::size_t nsurf = impl_->surfaces.size();
   constexpr std::size_t kWalls = 8;  // moving walls reported
@@ -405,17 +401,25 @@ void Granular::measures(const ForceState& s, std::vector<std::pair<std::string, 
 }
 
 double Granular::contact_time(const ParticleStore& store) const {
-  // The lightest particle against its twin: the shortest contact.
+  // The shortest contact of two identical grains of the scene (Hooke: the
+  // lightest; Hertz: t_c ~ (m*^2 / (K^2 v))^(1/5), K ~ sqrt(R*)).
   if (store.size() == 0) return std::numeric_limits<double>::infinity();
   const double* r = store.scalar(Attr::Radius);
-  double m = std::numeric_limits<double>::infinity(), rad = 0.0;
-  for (std::size_t i = 0; i < store.size(); ++i)
-    if (store.mass(i) < m) m = store.mass(i), rad = r[i];
-  const double mstar = 0.5 * m;
   const GranularRebound reb = granular_rebound(d_.model, c_, d_.limit_damping);
-  if (d_.model == GranularModel::Hooke) return reb.duration * std::sqrt(mstar / impl_->law.kn);
-  const double k = impl_->law.kn * std::sqrt(0.5 * rad);
-  return reb.duration * std::pow(mstar * mstar / (k * k * d_.characteristic_velocity), 0.2);
+  double shortest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < store.size(); ++i) {
+    const double mstar = 0.5 * store.mass(i);
+    double t;
+    if (d_.model == GranularModel::Hooke) {
+      t = reb.duration * std::sqrt(mstar / impl_->law.kn);
+    } else {
+      const double k = impl_->law.kn * std::sqrt(0.5 * r[i]);
+      t = reb.duration * std::pow(mstar * mstar / (k * k * d_.characteristic_velocity), 0.2);
+    }
+    if (t < shortest) shortest = t;
+    if (d_.model == GranularModel::Hooke && !store.has(Attr::Mass)) break;  // one mass: one answer
+  }
+  return shortest;
 }
 
 }  // namespace partix

@@ -54,7 +54,8 @@ GranularRebound integrate(const Law& law) {
   // Steps small against the contact's time scale (about pi, or c for an
   // overdamped contact); the step that ends the contact is taken again in
   // ever smaller pieces, placing the end to round-off.
-  double h = 1e-3 * std::max(1.0, law.c);
+  // The stiff mode of an over-damped contact decays at rate c: RK4 needs h c well below 2.8.
+  double h = std::min(1e-3 * std::max(1.0, law.c), 0.1 / std::max(1.0, law.c));
   State s{0.0, 1.0};
   double t = 0.0, peak = 0.0;
   bool started = false;
@@ -98,7 +99,8 @@ GranularRebound granular_rebound(GranularModel model, double c, bool limit_dampi
 }
 
 double granular_damping_for_restitution(GranularModel model, double e, bool limit_damping) {
-  if (!(e > 0.0 && e <= 1.0)) throw std::invalid_argument("granular: restitution must be in (0, 1]");
+  if (!(e >= 0.01 && e <= 1.0))
+    throw std::invalid_argument("granular: restitution must be in [0.01, 1] (below, give the damping directly)");
   if (e == 1.0) return 0.0;
   static std::mutex mutex;
   static std::map<std::tuple<int, double, bool>, double> cache;

@@ -67,6 +67,12 @@ std::unique_ptr<ForceKernel> GranularDesc::build(BuildContext& c) const {
     if (!(store.scalar(Attr::Radius)[i] > 0.0))
       throw SceneError("granular: particle " + std::to_string(store.ids()[i]) + " has radius " +
                        format_number(store.scalar(Attr::Radius)[i]) + "; contacts need radii > 0");
+  // Both particles of a pair must see each other in every stage, which a
+  // structure built at the step's start guarantees only with a skin.
+  if (!(c.system.desc().neighbors.skin > 0.0))
+    throw SceneError(
+        "simulation.neighbor_skin: granular contacts need a neighbour skin > 0 (about 0.1 of the "
+        "smallest radius), so that both grains of a pair see each other through a step");
   auto k = std::make_unique<Granular>(*this, rmax);
   // The step must resolve the shortest contact: refuse above t_c / 5, warn
   // above t_c / 20 (a contact then takes fewer than 20 steps).
@@ -103,7 +109,7 @@ PARTIX_PLUGIN(kernel_granular) {
                      {"poisson_ratio", "0.3", "", "Hertz: nu, in [0, 0.5)"},
                      {"tangential_stiffness", "2/7 k_n; Hertz material: Mindlin 8 G*", "as stiffness",
                       "k_t of the tangential spring (Hertz: times sqrt(R* delta)), >= 0"},
-                     {"restitution", "0.5", "", "coefficient of restitution e, in (0, 1], delivered exactly"},
+                     {"restitution", "0.5", "", "coefficient of restitution e, in [0.01, 1], delivered exactly"},
                      {"normal_damping", "from restitution", "",
                       "dimensionless c of the dashpot c sqrt(m* k) (Hertz: times delta^1/4), >= 0"},
                      {"tangential_damping", "0.5", "",
@@ -137,7 +143,7 @@ PARTIX_PLUGIN(kernel_granular) {
            d.stiffness = r.require_number("stiffness", kPositive);
          }
          d.tangential_stiffness = r.number("tangential_stiffness", -1.0, kNonNegative);
-         d.restitution = r.number("restitution", d.restitution, Range{0.0, 1.0, true, false});
+         d.restitution = r.number("restitution", d.restitution, Range{0.01, 1.0, false, false});
          if (r.has("normal_damping") && r.has("restitution"))
            r.fail("normal_damping", "expected either normal_damping or restitution, not both");
          d.normal_damping = r.number("normal_damping", -1.0, kNonNegative);

@@ -26,6 +26,7 @@ struct Surface {
 struct SurfaceHit {
   double n[3];
   double delta;
+  double rstar = 0.0;  // effective radius of the contact (0: the sphere's own, a flat wall)
 };
 
 inline bool touch(const Surface& f, const double* x, double r, double t, SurfaceHit& hit) {
@@ -35,21 +36,22 @@ inline bool touch(const Surface& f, const double* x, double r, double t, Surface
     case Surface::Kind::HalfSpace: {
       const double s = w[0] * f.normal.x + w[1] * f.normal.y + w[2] * f.normal.z;
       if (!(s < r)) return false;
-      hit = {{f.normal.x, f.normal.y, f.normal.z}, r - s};
+      hit = {{f.normal.x, f.normal.y, f.normal.z}, r - s, 0.0};
       return true;
     }
     case Surface::Kind::Face: {
-      // A container face: touching from inside, over the face's extent; a
-      // grain more than a radius outside has left the box and is ignored.
+      // A container face is a thin wall over its extent, touched from
+      // either side: a grain that left the box is held outside, not pulled
+      // back through.
       const double s = w[f.axis] * f.normal[f.axis];
-      if (!(s < r) || !(s > -r)) return false;
+      if (!(std::abs(s) < r)) return false;
       for (int c = 0; c < 3; ++c) {
         if (c == f.axis) continue;
         const double lo = f.lo[c] + f.velocity[c] * t, hi = f.hi[c] + f.velocity[c] * t;
         if (x[c] < lo || x[c] > hi) return false;
       }
-      hit = {{0.0, 0.0, 0.0}, r - s};
-      hit.n[f.axis] = f.normal[f.axis];
+      hit = {{0.0, 0.0, 0.0}, r - std::abs(s)};
+      hit.n[f.axis] = s >= 0.0 ? f.normal[f.axis] : -f.normal[f.axis];
       return true;
     }
     case Surface::Kind::BoxOutside: {
@@ -61,18 +63,21 @@ inline bool touch(const Surface& f, const double* x, double r, double t, Surface
       }
       const double dist = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
       if (!(dist < r) || dist == 0.0) return false;  // a centre inside the obstacle: tunnelled, dt far too large
-      hit = {{d[0] / dist, d[1] / dist, d[2] / dist}, r - dist};
+      hit = {{d[0] / dist, d[1] / dist, d[2] / dist}, r - dist, 0.0};
       return true;
     }
     case Surface::Kind::SphereIn:
     case Surface::Kind::SphereOut: {
       const double dist = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
       if (dist == 0.0) return false;
-      const bool in = f.kind == Surface::Kind::SphereIn;
-      const double s = in ? f.radius - dist : dist - f.radius;
-      if (!(s < r) || !(s > -r)) return false;
-      const double sign = in ? -1.0 : 1.0;
-      hit = {{sign * w[0] / dist, sign * w[1] / dist, sign * w[2] / dist}, r - s};
+      // A thin shell, touched from either side; the effective radius is the
+      // concave r R / (R - r) inside, the convex r R / (R + r) outside.
+      const double s = dist - f.radius;
+      if (!(std::abs(s) < r)) return false;
+      const double sign = s >= 0.0 ? 1.0 : -1.0;
+      hit = {{sign * w[0] / dist, sign * w[1] / dist, sign * w[2] / dist},
+             r - std::abs(s),
+             s >= 0.0 ? r * f.radius / (f.radius + r) : (f.radius > r ? r * f.radius / (f.radius - r) : r)};
       return true;
     }
     case Surface::Kind::CylinderIn:
@@ -82,11 +87,15 @@ inline bool touch(const Surface& f, const double* x, double r, double t, Surface
       const double rho[3] = {w[0] - along * f.normal.x, w[1] - along * f.normal.y, w[2] - along * f.normal.z};
       const double dist = std::sqrt(rho[0] * rho[0] + rho[1] * rho[1] + rho[2] * rho[2]);
       if (dist == 0.0) return false;
-      const bool in = f.kind == Surface::Kind::CylinderIn;
-      const double s = in ? f.radius - dist : dist - f.radius;
-      if (!(s < r) || !(s > -r)) return false;
-      const double sign = in ? -1.0 : 1.0;
-      hit = {{sign * rho[0] / dist, sign * rho[1] / dist, sign * rho[2] / dist}, r - s};
+      // As the spherical shell; the effective radius takes the curvature
+      // across the axis (the geometric mean of the two principal curvatures
+      // would be the exact Hertz ellipse: this is the common approximation).
+      const double s = dist - f.radius;
+      if (!(std::abs(s) < r)) return false;
+      const double sign = s >= 0.0 ? 1.0 : -1.0;
+      hit = {{sign * rho[0] / dist, sign * rho[1] / dist, sign * rho[2] / dist},
+             r - std::abs(s),
+             s >= 0.0 ? r * f.radius / (f.radius + r) : (f.radius > r ? r * f.radius / (f.radius - r) : r)};
       return true;
     }
   }

@@ -93,7 +93,8 @@ class ForceKernel {
   virtual KernelNeeds needs() const { return {}; }
   /// One line for `partix info`: method, parameters, precision.
   virtual std::string describe() const { return std::string(name()); }
-  /// Adds this kernel's acceleration to a (3*stride block).
+  /// Adds this kernel's acceleration to a (a state_len() block: 3*stride,
+  /// or 6*stride with spins, whose rows 3..5 take angular accelerations).
   virtual void accumulate(const ForceState& s, double* a) const = 0;
   virtual bool has_potential() const { return false; }
   virtual double potential(const ForceState&) const { return 0.0; }

@@ -123,7 +123,6 @@ class Granular final : public ForceKernel {
   struct Impl;
 
  private:
-  void prepare(const ParticleStore& store) const;
   GranularDesc d_;
   double max_radius_;
   double c_;  ///< dimensionless normal damping

@@ -11,8 +11,8 @@ namespace partix {
 
 /// Grains on a simple cubic lattice, so that none overlaps at the start
 /// (a pour, a packing): counts[0] x counts[1] x counts[2] sites from min
-/// with the given spacing, each moved by up to jitter * spacing / 2 per
-/// axis, with radii drawn uniformly from [radius_min, radius_max] (or the
+/// with the given spacing, each moved per axis by up to jitter times half
+/// the free gap (spacing - 2 radius_max), with radii drawn uniformly from [radius_min, radius_max] (or the
 /// scene's uniform radius) and density setting each mass when given.
 struct GrainLatticeDesc {
   static constexpr std::string_view kType = "grain_lattice";
