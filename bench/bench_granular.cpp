@@ -39,10 +39,8 @@ void granular(benchmark::State& st) {
   bench::rate(st, "contacts_per_second", contacts);
   st.counters["N"] = np;
   st.counters["contacts_per_particle"] = contacts / np;
-  const double rows = 6.0;  // x, v, a with spins
   const double store = static_cast<double>(sys->store().bytes_per_particle());
   st.counters["bytes_per_particle"] = store + sys->spatial_bytes_per_particle() + static_cast<double>(g->bytes()) / np;
-  (void)rows;
   auto spent = [&](const char* name) {
     const Profile::Entry* a = sys->profile().find(name);
     const Profile::Entry* b = before.find(name);
