@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(partix VERSION 0.1.0 LANGUAGES CXX)
+project(partix VERSION 0.1.0 LANGUAGES C CXX)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -36,6 +36,10 @@ find_package(nanoflann REQUIRED)
 # public header (core/rng.hpp).
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 find_package(tomlplusplus REQUIRED)
+# Snapshots (HDF5's C API: Debian has no C++ wrapper worth the dependency)
+# and pictures (libpng), both private to partix::scene.
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(PNG REQUIRED)
 
 add_subdirectory(engine)
 

@@ -37,7 +37,7 @@ partix_collect_plugins(partix_scene register_scene_plugins ${CMAKE_CURRENT_BINAR
                        ${PARTIX_SCENE_SOURCES})
 target_link_libraries(partix_scene
   PUBLIC partix
-  PRIVATE tomlplusplus::tomlplusplus $<BUILD_INTERFACE:partix_flags>)
+  PRIVATE tomlplusplus::tomlplusplus HDF5::HDF5 PNG::PNG $<BUILD_INTERFACE:partix_flags>)
 
 if(PARTIX_BUILD_CLI)
   find_package(CLI11 REQUIRED)
@@ -45,4 +45,5 @@ if(PARTIX_BUILD_CLI)
   add_executable(partix_cli ${_cli_sources})
   set_target_properties(partix_cli PROPERTIES OUTPUT_NAME partix)
   target_link_libraries(partix_cli PRIVATE partix_scene CLI11::CLI11 partix_flags)
+  target_compile_definitions(partix_cli PRIVATE PARTIX_VERSION="${PROJECT_VERSION}")
 endif()

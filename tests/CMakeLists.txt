@@ -30,6 +30,7 @@ add_executable(partix_tests
   test_coulomb.cpp
   test_granular.cpp
   test_reliability.cpp
+  test_outputs.cpp
 )
 target_link_libraries(partix_tests PRIVATE partix_scene GTest::gtest_main partix_flags)
 # test_simd compares the back ends of engine/core/simd.hpp through the
@@ -56,6 +57,22 @@ if(NOT PARTIX_SANITIZE)
             ${PROJECT_BINARY_DIR}/embed-staging)
   set_tests_properties(embed.find_package PROPERTIES LABELS embed TIMEOUT 600)
 endif()
+
+# HDF5 snapshots as other tools see them: h5py (layout, dtypes, values, bad
+# files) and yt. Debian's own python3 (another one on the PATH may lack
+# numpy); -DPython3_EXECUTABLE overrides.
+if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME outputs.h5py_layout
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_hdf5_layout.py $<TARGET_FILE:partix_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/h5py_layout)
+add_test(NAME outputs.yt_load
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_hdf5_layout.py $<TARGET_FILE:partix_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/yt_load --yt)
+set_tests_properties(outputs.h5py_layout outputs.yt_load PROPERTIES LABELS outputs TIMEOUT 300)
+set_tests_properties(outputs.yt_load PROPERTIES SKIP_RETURN_CODE 77)
 
 # The API reference builds without a single Doxygen warning.
 if(DOXYGEN_FOUND)

@@ -55,7 +55,8 @@ TEST(Cli, NonFiniteStateStopsWithStepIdAndAttribute) {
 
 TEST(Cli, StepsZeroWritesInitialStateWithAccelerations) {
   const fs::path out = scratch("zero");
-  const Result r = run("run " + scene("oscillator") + " --steps 0 --quiet --out " + out.string());
+  const Result r =
+      run("run " + scene("oscillator") + " --steps 0 --quiet --set output.format=csv --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output;
   std::ifstream in(out / "snapshot_000000.csv");
   std::string header, row0, row1;
@@ -77,8 +78,10 @@ TEST(Cli, ProfileWritesPhasesAndKernels) {
   ss << in.rdbuf();
   const std::string csv = ss.str();
   EXPECT_EQ(csv.rfind("phase,calls,total_s\n", 0), 0u);
-  for (const char* row : {"\nemit,50,", "\nrebuild,50,", "\nintegrate,50,", "\ncollide,50,", "\ncull,50,",
-                          "\nobserve,50,", "\nstep,50,", "\nuniform_field,50,", "\ndrag,50,"})
+  for (const char* row :
+       {"\nemit,50,", "\nrebuild,50,", "\nintegrate,50,", "\ncollide,50,", "\ncull,50,", "\nobserve,50,", "\nstep,50,",
+        // the kernels also give the initial and final snapshots their accelerations
+        "\nuniform_field,52,", "\ndrag,52,"})
     EXPECT_HAS(csv, row);
   EXPECT_HAS(r.output, "step 50/50");
 }

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "cli_util.hpp"
+#include "partix/partix_scene.hpp"
 
 extern char** environ;
 
@@ -131,11 +132,15 @@ TEST(Reliability, SetIsExactlyOneValue) {
 // that is a link to it is a full disk for that file alone.
 TEST(Reliability, FailedWritesExitFourNamingTheFileAndLeaveNoTemporary) {
   const std::string k = shipped_scene("kepler");
-  for (const char* file : {"diagnostics.csv", "snapshot_000000.csv.tmp", "counters.csv.tmp"}) {
+  for (const char* file :
+       {"diagnostics.csv", "snapshot_000000.csv.tmp", "snapshot_000000.hdf5.tmp", "counters.csv.tmp"}) {
     const fs::path out = scratch(std::string("full_") + file);
     fs::create_directories(out);
     fs::create_symlink("/dev/full", out / file);
-    const Result r = run_cli("run " + k + " --steps 20 --quiet --set output.snapshot_every=10 --out " + out.string());
+    const std::string format = std::string(file).find(".csv.") != std::string::npos ? "csv" : "hdf5";
+    const Result r =
+        run_cli("run " + k + " --steps 20 --quiet --set output.snapshot_every=10 --set output.format=" + format +
+                " --out " + out.string());
     EXPECT_EQ(r.code, 4) << file << "\n" << r.output;
     std::string named = file;
     if (named.ends_with(".tmp")) named.resize(named.size() - 4);
@@ -183,7 +188,7 @@ TEST(Reliability, SignalsEndTheRunBetweenSteps) {
     Background bg({"run", shipped_scene("kepler"), "--steps", "1000000000", "--quiet", "--set",
                    "output.snapshot_every=50", "--out", out.string()});
     ASSERT_GT(bg.pid, 0);
-    ASSERT_TRUE(wait_for(out / "snapshot_000100.csv"));
+    ASSERT_TRUE(wait_for(out / "snapshot_000100.hdf5"));
     kill(bg.pid, sig);
     EXPECT_EQ(bg.wait(), 128 + sig);
     const std::string err = read_file(bg.log);
@@ -191,6 +196,12 @@ TEST(Reliability, SignalsEndTheRunBetweenSteps) {
     for (const auto& e : fs::directory_iterator(out))
       EXPECT_FALSE(e.path().extension() == ".tmp") << e.path() << " left behind";
     EXPECT_TRUE(fs::exists(out / "counters.csv"));
+    // The state it stopped in is a snapshot, whatever the cadence.
+    const std::size_t at = err.find("after step ");
+    ASSERT_NE(at, std::string::npos);
+    char name[40];
+    std::snprintf(name, sizeof name, "snapshot_%06lld.hdf5", std::stoll(err.substr(at + 11)));
+    EXPECT_TRUE(fs::exists(out / name)) << name;
     const std::string diag = read_file(out / "diagnostics.csv");
     ASSERT_FALSE(diag.empty());
     EXPECT_EQ(diag.back(), '\n');  // the last row is whole
@@ -207,8 +218,126 @@ TEST(Reliability, TwoRunsCannotShareAnOutputFolder) {
   EXPECT_HAS(second.output, "in use by another partix run (pid " + std::to_string(first.pid) + ")");
   kill(first.pid, SIGTERM);
   EXPECT_EQ(first.wait(), 143);
-  // Free again once the first run has ended.
-  EXPECT_EQ(run_cli("run " + shipped_scene("kepler") + " --steps 10 --quiet --out " + out.string()).code, 0);
+  // Free again once the first run has ended (its outputs replaced on request).
+  EXPECT_EQ(run_cli("run " + shipped_scene("kepler") + " --steps 10 --quiet --overwrite --out " + out.string()).code,
+            0);
+}
+
+}  // namespace
+}  // namespace partix::test
+
+namespace partix::test {
+namespace {
+
+std::string snapshot_file(std::int64_t step) {
+  char name[40];
+  std::snprintf(name, sizeof name, "snapshot_%06lld.hdf5", static_cast<long long>(step));
+  return name;
+}
+
+TEST(RunFolder, FinalStateIsAlwaysWritten) {
+  const fs::path out = scratch("final");
+  const Result r = run_cli("run " + shipped_scene("kepler") +
+                           " --steps 5 --quiet --set output.snapshot_every=100 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out / snapshot_file(0)));
+  EXPECT_TRUE(fs::exists(out / snapshot_file(5)));
+  EXPECT_EQ(read_particle_file((out / snapshot_file(5)).string()).n, 1u);  // the planet (the Sun is a field)
+}
+
+TEST(RunFolder, AnotherRunsOutputsAreRefusedUnlessOverwrite) {
+  const fs::path out = scratch("rerun");
+  const std::string k = shipped_scene("kepler");
+  ASSERT_EQ(run_cli("run " + k + " --steps 3 --quiet --set output.snapshot_every=1 --out " + out.string()).code, 0);
+  std::ofstream(out / "notes.txt") << "mine\n";
+  const Result again = run_cli("run " + k + " --steps 1 --quiet --out " + out.string());
+  EXPECT_EQ(again.code, 4);
+  EXPECT_HAS(again.output, "holds another run's outputs (counters.csv and 5 more): pass --overwrite");
+  EXPECT_TRUE(fs::exists(out / snapshot_file(3)));  // nothing touched
+  const Result over = run_cli("run " + k + " --steps 1 --quiet --overwrite --out " + out.string());
+  ASSERT_EQ(over.code, 0) << over.output;
+  EXPECT_FALSE(fs::exists(out / snapshot_file(3)));  // the old run's files are gone
+  EXPECT_TRUE(fs::exists(out / snapshot_file(1)));
+  EXPECT_EQ(read_file(out / "notes.txt"), "mine\n");  // and only those
+}
+
+TEST(RunFolder, AFolderThatCannotBeCreatedIsRefusedBeforeTheRun) {
+  const fs::path file = scratch("plain_file");
+  std::ofstream(file) << "x";
+  const Result r = run_cli("run " + shipped_scene("kepler") + " --steps 1 --quiet --out " + (file / "sub").string());
+  EXPECT_EQ(r.code, 4);
+  EXPECT_HAS(r.output, "cannot create the output folder");
+}
+
+// kill -9 lands anywhere, a snapshot write included: every file under its
+// real name is still whole (a .tmp may be left, never a short snapshot).
+TEST(RunFolder, KillDuringSnapshotWritesLeavesEveryFileWhole) {
+  const std::string scene = write_scene("big_plummer.toml", R"(
+[simulation]
+dt = 0.001
+[output]
+snapshot_every = 1
+diagnostics_every = 0
+[[forces]]
+type = "gravity"
+theta = 1.0
+[[generators]]
+type = "plummer"
+count = 100000
+)");
+  for (int round = 0; round < 3; ++round) {
+    const fs::path out = scratch("killed");
+    Background bg({"run", scene, "--steps", "1000", "--quiet", "--threads", "1", "--out", out.string()});
+    ASSERT_GT(bg.pid, 0);
+    ASSERT_TRUE(wait_for(out / snapshot_file(1 + round)));
+    std::this_thread::sleep_for(std::chrono::milliseconds(7 * round));
+    kill(bg.pid, SIGKILL);
+    bg.wait();
+    int whole = 0;
+    for (const auto& e : fs::directory_iterator(out)) {
+      if (e.path().extension() != ".hdf5") continue;
+      EXPECT_EQ(read_particle_file(e.path().string()).n, 100000u) << e.path();
+      ++whole;
+    }
+    EXPECT_GE(whole, 2 + round);
+  }
+}
+
+TEST(RunFolder, FramesAndRender) {
+  const fs::path out = scratch("frames");
+  const Result r = run_cli("run " + shipped_scene("plummer") +
+                           " --steps 2 --quiet --set generators.0.count=2000 --set output.frames_every=1 "
+                           "--set output.frames_size=[64,48] --out " +
+                           out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (int k = 0; k <= 2; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%06d.png", k);
+    EXPECT_EQ(read_file(out / name).substr(1, 3), "PNG") << name;
+  }
+  const fs::path png = scratch("one.png");
+  const Result ok = run_cli("render " + (out / snapshot_file(2)).string() + " -o " + png.string() +
+                            " --view persp --size 80x60 --color speed");
+  ASSERT_EQ(ok.code, 0) << ok.output;
+  EXPECT_HAS(ok.output, "2000 particles, 80x60");
+  EXPECT_EQ(read_file(png).substr(1, 3), "PNG");
+  const Result bad_size = run_cli("render " + (out / snapshot_file(2)).string() + " -o x.png --size 80");
+  EXPECT_EQ(bad_size.code, 2);
+  EXPECT_HAS(bad_size.output, "--size: expected WxH");
+  const Result bad_view = run_cli("render " + (out / snapshot_file(2)).string() + " -o x.png --view top");
+  EXPECT_EQ(bad_view.code, 2);
+  EXPECT_HAS(bad_view.output, "--view: expected xy, xz, yz or persp");
+  const Result missing = run_cli("render " + (out / "nothing.hdf5").string() + " -o x.png");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_HAS(missing.output, "nothing.hdf5: no such file");
+  const Result no_frames = run_cli("render --movie " + scratch("empty_dir").string() + " -o run.mp4");
+  EXPECT_NE(no_frames.code, 0);
+}
+
+TEST(RunFolder, VersionIsPrinted) {
+  const Result r = run_cli("--version");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_HAS(r.output, "partix 0.");
 }
 
 }  // namespace

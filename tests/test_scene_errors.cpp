@@ -64,7 +64,7 @@ TEST(SceneErrors, MissingRequiredFields) {
 TEST(SceneErrors, SpringPairsMustNameParticles) {
   const std::string m =
       error_of("[[bodies]]\nposition = [0,0,0]\n[[forces]]\ntype = \"springs\"\nstiffness = 1\npairs = [[0, 1]]\n");
-  EXPECT_HAS(m, "bad.toml:3:1: key 'forces[0].pairs'");
+  EXPECT_HAS(m, "bad.toml:6:9: key 'forces[0].pairs'");  // at the value
   EXPECT_HAS(m, "pair [0, 1]");
   EXPECT_HAS(error_of("[[forces]]\ntype = \"springs\"\nstiffness = 1\npairs = [[0, -1]]\n"), "indices >= 0");
 }
@@ -238,6 +238,41 @@ TEST(SceneErrors, EmFieldKeys) {
   EXPECT_HAS(error_of(f + "B = [0, 0, 1]\ncentre = [0, 0, 0]\n"), "'forces[0].centre': unknown key");
   // Implicit methods need every kernel's Jacobian.
   EXPECT_HAS(error_of("[simulation]\nintegrator = \"backward-euler\"\n" + f + "B = [0, 0, 1]\n"), "em_field");
+}
+
+}  // namespace
+}  // namespace partix
+
+namespace partix {
+namespace {
+
+TEST(SceneErrors, OutputFormatFramesAndUnitsKeys) {
+  EXPECT_HAS(error_of("[output]\nformat = \"vtk\"\n"),
+             "bad.toml:2:10: key 'output.format': expected one of \"hdf5\", \"csv\"");
+  EXPECT_HAS(error_of("[output]\nframes_every = -1\n"), "'output.frames_every': expected an integer");
+  EXPECT_HAS(error_of("[output]\nframes_view = \"top\"\n"), "'output.frames_view': expected one of \"xy\"");
+  EXPECT_HAS(error_of("[output]\nframes_color = \"red\"\n"), "'output.frames_color': expected one of \"density\"");
+  EXPECT_HAS(error_of("[output]\nframes_size = [100]\n"), "'output.frames_size': expected [width, height]");
+  EXPECT_HAS(error_of("[output]\nframes_size = [100.5, 20]\n"), "'output.frames_size': expected [width, height]");
+  EXPECT_HAS(error_of("[output]\nframes_size = [0, 20]\n"), "'output.frames_size'");
+  EXPECT_HAS(error_of("[output]\nframes_extent = -1\n"), "'output.frames_extent': expected a number >= 0");
+  EXPECT_HAS(error_of("[units]\nlength_in_cm = 0\n"), "bad.toml:2:16: key 'units.length_in_cm': expected a number > 0");
+  EXPECT_HAS(error_of("[units]\nmass_in_g = \"solar\"\n"), "'units.mass_in_g': expected a number");
+  EXPECT_HAS(error_of("[units]\ntime_in_s = 1\n"), "'units.time_in_s': unknown key");
+}
+
+TEST(SceneErrors, FileGeneratorKeys) {
+  const std::string head = "[[generators]]\ntype = \"file\"\n";
+  EXPECT_HAS(error_of(head), "bad.toml:1:1: key 'generators[0].path': missing required key");
+  EXPECT_HAS(error_of(head + "path = 3\n"), "'generators[0].path': expected a string");
+  EXPECT_HAS(error_of(head + "path = \"none.hdf5\"\n"),
+             "bad.toml:3:8: key 'generators[0].path': none.hdf5: no such file");
+  EXPECT_HAS(error_of(head + "path = \"x.csv\"\nformat = \"vtk\"\n"),
+             "'generators[0].format': expected one of \"auto\"");
+  EXPECT_HAS(error_of(head + "path = \"x.h5\"\npart_types = [6]\n"), "'generators[0].part_types'");
+  EXPECT_HAS(error_of(head + "path = \"x.h5\"\npart_types = [1, 1]\n"), "group 1 listed twice");
+  EXPECT_HAS(error_of(head + "path = \"x.h5\"\npart_types = []\n"), "expected at least one group");
+  EXPECT_HAS(error_of(head + "path = \"x.h5\"\noffset = [1, 2]\n"), "'generators[0].offset'");
 }
 
 }  // namespace

@@ -27,9 +27,24 @@ struct RunOptions {
   std::string out;
   bool profile = false;
   bool quiet = false;
+  bool overwrite = false;  ///< replace another run's outputs in the folder
+};
+
+struct RenderCommand {
+  std::string input;  ///< a snapshot, or with movie a run's folder
+  std::string output;
+  std::string view = "xy";
+  std::string color = "density";
+  int width = 1024;
+  int height = 1024;
+  double extent = 0.0;
+  bool movie = false;
+  int fps = 24;
+  bool quiet = false;
 };
 
 int run(const RunOptions& o);
+int render_command(const RenderCommand& c);
 /// Bad input only the whole scene shows (no particles, a clock that
 /// overflows, an initial state that is not finite): SceneError.
 void check_start(const std::string& path, const SceneDesc& scene, const System& sys);

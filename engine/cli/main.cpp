@@ -41,6 +41,7 @@ double parse_positive(const std::string& option, const std::string& text) {
 int main_checked(int argc, char** argv) {
   using partix::cli::RunOptions;
   CLI::App app{"partix: a data-parallel particle engine"};
+  app.set_version_flag("--version", "partix " PARTIX_VERSION);
   app.require_subcommand(1);
 
   RunOptions ro;
@@ -54,6 +55,7 @@ int main_checked(int argc, char** argv) {
   run->add_option("--set", ro.sets, "override a scene key: section.key=value")->take_all();
   run->add_flag("--profile", ro.profile, "print time per phase and kernel, write DIR/profile.csv");
   run->add_flag("--quiet", ro.quiet, "print nothing but errors");
+  run->add_flag("--overwrite", ro.overwrite, "replace another run's outputs in the output folder");
 
   std::string scene;
   std::vector<std::string> sets;
@@ -63,6 +65,19 @@ int main_checked(int argc, char** argv) {
   CLI::App* info = app.add_subcommand("info", "print what a scene allocates and computes");
   info->add_option("scene", scene, "scene file (TOML)")->required();
   info->add_option("--set", sets, "override a scene key: section.key=value")->take_all();
+
+  partix::cli::RenderCommand rc;
+  std::string size, extent, fps;
+  CLI::App* render = app.add_subcommand("render", "draw a snapshot as a PNG, or a run's frames as a movie");
+  render->add_option("input", rc.input, "snapshot (.hdf5 or .csv), or with --movie a run's folder")->required();
+  render->add_option("-o,--output", rc.output, "PNG file (or with --movie the video file)")->required();
+  render->add_option("--view", rc.view, "xy, xz, yz or persp (default xy)");
+  render->add_option("--color", rc.color, "density (projected, log scale), speed or heading (default density)");
+  render->add_option("--size", size, "WxH in pixels (default 1024x1024)");
+  render->add_option("--extent", extent, "half-width of the view in length units (default: the central 99%)");
+  render->add_flag("--movie", rc.movie, "assemble DIR/frame_*.png into a video with ffmpeg");
+  render->add_option("--fps", fps, "frames per second of the movie (default 24)");
+  render->add_flag("--quiet", rc.quiet, "print nothing but errors");
 
   bool markdown = false;
   CLI::App* plugins =
@@ -74,6 +89,8 @@ int main_checked(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "error: %s (see partix --help)\n", e.what());
@@ -90,6 +107,23 @@ int main_checked(int argc, char** argv) {
       return kExitScene;
     }
     return partix::cli::run(ro);
+  }
+  if (render->parsed()) {
+    try {
+      if (!size.empty()) {
+        const std::size_t x = size.find('x');
+        if (x == std::string::npos)
+          throw BadOption{"--size: expected WxH (for example 1024x768), got \"" + size + "\""};
+        rc.width = static_cast<int>(parse_integer("--size", size.substr(0, x), 1, 16384));
+        rc.height = static_cast<int>(parse_integer("--size", size.substr(x + 1), 1, 16384));
+      }
+      if (!extent.empty()) rc.extent = parse_positive("--extent", extent);
+      if (!fps.empty()) rc.fps = static_cast<int>(parse_integer("--fps", fps, 1, 240));
+    } catch (const BadOption& e) {
+      std::fprintf(stderr, "error: %s\n", e.message.c_str());
+      return kExitScene;
+    }
+    return partix::cli::render_command(rc);
   }
   if (validate->parsed()) return partix::cli::validate(scene, sets);
   return partix::cli::info(scene, sets);

@@ -40,7 +40,8 @@ void Progress::draw(std::int64_t step, double time, std::size_t n, bool final) {
     const int filled = static_cast<int>(frac * kWidth);
     std::string bar(static_cast<std::size_t>(filled), '#');
     bar.resize(kWidth, '.');
-    std::fprintf(stderr, "\r[%s] step %lld/%lld  t=%.6g  n=%zu  %.1f steps/s  ETA %.0fs ", bar.c_str(),
+    // \033[K clears what a longer earlier line left behind.
+    std::fprintf(stderr, "\r\033[K[%s] step %lld/%lld  t=%.6g  n=%zu  %.1f steps/s  ETA %.0fs", bar.c_str(),
                  static_cast<long long>(step), static_cast<long long>(total_), time, n, rate, eta);
     if (final) std::fputc('\n', stderr);
   } else {

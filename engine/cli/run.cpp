@@ -16,14 +16,18 @@
 #include "commands.hpp"
 #include "partix/partix_scene.hpp"
 #include "progress.hpp"
+#include "render_frame.hpp"
+#include "run_folder.hpp"
 
 namespace partix::cli {
 namespace {
 
-std::string snapshot_name(const std::string& dir, std::int64_t step) {
-  char name[32];
-  std::snprintf(name, sizeof name, "snapshot_%06lld.csv", static_cast<long long>(step));
-  return dir + "/" + name;
+// What the first snapshot takes on disk (a margin for the rest): every
+// attribute, the VTKHDF cell arrays, the headers.
+double snapshot_bytes(const ParticleStore& s) {
+  double per = 17.0 + (s.spin() ? 24.0 : 0.0);
+  for (Attr a : s.attributes()) per += attr_info(a).bytes();
+  return per * static_cast<double>(s.size()) + 1e6;
 }
 
 // Validates the command-line overrides the way the loader validates keys.
@@ -165,24 +169,32 @@ int run_scene(const RunOptions& o) {
 
   // Everything is validated: only now does anything touch the disk.
   const std::string dir = !o.out.empty() ? o.out : !scene.output.dir.empty() ? scene.output.dir : "out/" + scene.name;
-  std::filesystem::create_directories(dir);
-  const FolderLock lock(dir);
+  create_folder(dir);
+  const FolderLock lock(dir);  // first: a live run's files are its own, not "another run's"
+  prepare_folder(dir, o.overwrite, snapshot_bytes(sys->store()));
 
   auto diag =
       scene.output.diagnostics_every > 0 ? std::make_unique<DiagnosticsWriter>(dir + "/diagnostics.csv") : nullptr;
   const std::int64_t diag_every = scene.output.diagnostics_every, snap_every = scene.output.snapshot_every;
+  const std::int64_t frame_every = scene.output.frames_every;
   const std::int64_t total = scene.steps;
+  std::int64_t last_snapshot = -1, last_row = -1;
+  FrameRenderer frames(scene);
+  auto snapshot = [&](System& s) {
+    s.ensure_accelerations();
+    write_snapshot(s, scene, dir);
+    last_snapshot = s.step_index();
+  };
   sys->add_observer([&](System& s) {
     const std::int64_t k = s.step_index();
     if (diag && (k % diag_every == 0 || k == total)) {
       const Diagnostics d = s.diagnostics();
       check_diagnostics(s, d);
       diag->write(d);
+      last_row = k;
     }
-    if ((snap_every > 0 && k % snap_every == 0) || total == 0) {
-      s.ensure_accelerations();
-      write_snapshot_csv(s, snapshot_name(dir, k));
-    }
+    if ((snap_every > 0 && k % snap_every == 0) || k == 0) snapshot(s);
+    if (frame_every > 0 && k % frame_every == 0) frames.draw(s, frame_path(dir, k));
   });
   sys->observe_now();
 
@@ -213,6 +225,10 @@ int run_scene(const RunOptions& o) {
     return kExitNonFinite;
   }
   progress.finish(sys->step_index(), sys->time(), sys->store().size());
+  // The final state is always on disk, whatever the cadence (and after a
+  // signal: the state the run stopped in).
+  if (last_snapshot != sys->step_index()) snapshot(*sys);
+  if (diag && last_row != sys->step_index()) diag->write(sys->diagnostics());
   if (diag) diag->close();
   if (o.profile) write_profile(*sys, dir, !o.quiet);
   write_counters(*sys, dir, !o.quiet);

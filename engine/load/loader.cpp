@@ -4,6 +4,7 @@
 #include "partix/scene/loader.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
@@ -88,6 +89,24 @@ void read_output(Keys& r, SceneDesc& s) {
   s.output.diagnostics_every = r.integer("diagnostics_every", s.output.diagnostics_every, 0, INT64_MAX);
   s.output.snapshot_every = r.integer("snapshot_every", s.output.snapshot_every, 0, INT64_MAX);
   s.output.dir = r.string("dir", s.output.dir);
+  s.output.format = r.choice("format", s.output.format, {"hdf5", "csv"});
+  s.output.frames_every = r.integer("frames_every", s.output.frames_every, 0, INT64_MAX);
+  s.output.frames_view = r.choice("frames_view", s.output.frames_view, {"xy", "xz", "yz", "persp"});
+  s.output.frames_color = r.choice("frames_color", s.output.frames_color, {"density", "speed", "heading"});
+  if (auto v = r.maybe_numbers("frames_size", Range{1.0, 16384.0, false, false})) {
+    if (v->size() != 2 || (*v)[0] != std::floor((*v)[0]) || (*v)[1] != std::floor((*v)[1]))
+      r.fail("frames_size", "expected [width, height], whole numbers in 1..16384");
+    s.output.frames_width = static_cast<int>((*v)[0]);
+    s.output.frames_height = static_cast<int>((*v)[1]);
+  }
+  s.output.frames_extent = r.number("frames_extent", s.output.frames_extent, kNonNegative);
+  r.finish();
+}
+
+void read_units(Keys& r, SceneDesc& s) {
+  s.units.length_in_cm = r.number("length_in_cm", s.units.length_in_cm, kPositive);
+  s.units.mass_in_g = r.number("mass_in_g", s.units.mass_in_g, kPositive);
+  s.units.velocity_in_cm_per_s = r.number("velocity_in_cm_per_s", s.units.velocity_in_cm_per_s, kPositive);
   r.finish();
 }
 
@@ -150,6 +169,7 @@ SceneDesc read_document(const toml::table& doc, const std::string& file) {
   if (auto t = root.table("simulation")) read_simulation(*t, s);
   if (auto t = root.table("particles")) read_particles(*t, s);
   if (auto t = root.table("output")) read_output(*t, s);
+  if (auto t = root.table("units")) read_units(*t, s);
   if (auto t = root.table("cull")) read_cull(*t, s);
   const Registry& reg = registry();
   // Each plug-in table's keys stay alive for the whole-scene checks.

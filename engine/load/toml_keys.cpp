@@ -1,6 +1,7 @@
 #include "toml_keys.hpp"
 
 #include <charconv>
+#include <filesystem>
 #include <sstream>
 
 #include "partix/core/error.hpp"
@@ -40,7 +41,8 @@ std::string TomlKeys::location(const toml::node* n) const {
 }
 
 void TomlKeys::fail(std::string_view key, const std::string& what) const {
-  throw SceneError(location(&t_) + ": key '" + key_path(key) + "': " + what);
+  const toml::node* at = t_.get(key);
+  throw SceneError(location(at ? at : &t_) + ": key '" + key_path(key) + "': " + what);
 }
 
 void TomlKeys::fail_at(const toml::node& n, std::string_view key, const std::string& what) const {
@@ -305,6 +307,12 @@ void apply_override(toml::table& doc, const std::string& assignment) {
   toml::table* target = cur->as_table();
   if (!target) throw SceneError(where + ": the parent of '" + segs.back() + "' is not a table");
   parsed.get("v")->visit([&](auto&& n) { target->insert_or_assign(segs.back(), std::move(n)); });
+}
+
+std::string TomlKeys::resolve_path(const std::string& path) const {
+  const std::filesystem::path p(path);
+  if (p.is_absolute() || file_.empty() || !std::filesystem::exists(file_)) return path;
+  return (std::filesystem::path(file_).parent_path() / p).string();
 }
 
 }  // namespace partix::detail

@@ -31,6 +31,7 @@ class TomlKeys final : public Keys {
   void finish() override;
   [[noreturn]] void fail(std::string_view key, const std::string& what) const override;
   std::string key_path(std::string_view key) const override;
+  std::string resolve_path(const std::string& path) const override;
 
  private:
   [[noreturn]] void fail_at(const toml::node& n, std::string_view key, const std::string& what) const;

@@ -2,5 +2,9 @@
 /// \file
 /// Scene files and outputs (library partix::scene, on top of partix::partix).
 #include "partix/io/csv.hpp"
+#include "partix/io/file_generator.hpp"
+#include "partix/io/hdf5.hpp"
+#include "partix/io/particle_file.hpp"
+#include "partix/io/render.hpp"
 #include "partix/partix.hpp"
 #include "partix/scene/loader.hpp"

@@ -71,6 +71,9 @@ class Keys {
   [[noreturn]] virtual void fail(std::string_view key, const std::string& what) const = 0;
   /// "forces[2].theta".
   virtual std::string key_path(std::string_view key) const = 0;
+  /// A file a key names, relative to the scene file's folder (as written,
+  /// when the keys do not come from a file or the path is absolute).
+  virtual std::string resolve_path(const std::string& path) const { return path; }
   /// fail(), guaranteed not to return whatever the implementation.
   [[noreturn]] void reject(std::string_view key, const std::string& what) const;
 

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "partix/core/units.hpp"
 #include "partix/core/vec3.hpp"
 #include "partix/plugin/descs.hpp"
 #include "partix/system.hpp"
@@ -29,9 +30,16 @@ struct BodyDesc {
 };
 
 struct OutputDesc {
-  std::int64_t diagnostics_every = 1;  ///< steps between diagnostics rows (0: none)
-  std::int64_t snapshot_every = 0;     ///< steps between snapshots (0: none)
-  std::string dir;                     ///< output folder (CLI --out overrides)
+  std::int64_t diagnostics_every = 1;    ///< steps between diagnostics rows (0: none)
+  std::int64_t snapshot_every = 0;       ///< steps between snapshots (0: none)
+  std::string dir;                       ///< output folder (CLI --out overrides)
+  std::string format = "hdf5";           ///< snapshot format: "hdf5" or "csv"
+  std::int64_t frames_every = 0;         ///< steps between rendered PNG frames (0: none)
+  std::string frames_view = "xy";        ///< "xy", "xz", "yz" or "persp"
+  std::string frames_color = "density";  ///< "density", "speed" or "heading"
+  int frames_width = 1024;
+  int frames_height = 1024;
+  double frames_extent = 0.0;  ///< half-width of the view (0: from the first frame's particles)
 };
 
 struct SceneDesc {
@@ -39,6 +47,7 @@ struct SceneDesc {
   SystemDesc system;  ///< dt, integrator, seed, uniform mass, cull, threads
   std::int64_t steps = 1000;
   OutputDesc output;
+  Units units{};                   ///< what the code units are in CGS (snapshots' /Parameters)
   std::optional<double> radius{};  ///< uniform particle radius: allocates radii
   std::vector<BodyDesc> bodies{};
   std::vector<GeneratorDesc> generators{};

@@ -1,0 +1,37 @@
+#pragma once
+/// \file
+/// HDF5 snapshots in the GADGET-4 layout (yt, pynbody and GADGET's own tools
+/// open them unchanged) with a VTKHDF 1.0 view of the same datasets
+/// (ParaView 5.10+ opens the file directly), and reading particles back
+/// from that layout.
+#include <string>
+
+#include "partix/core/attributes.hpp"
+#include "partix/core/units.hpp"
+#include "partix/system.hpp"
+
+namespace partix {
+
+/// The dataset under /PartTypeK that holds attribute a: GADGET's names for
+/// theirs (Coordinates, Velocities, Acceleration, Masses, ParticleIDs), the
+/// attribute's name in CamelCase for partix's own (Radius, Charge, ...) and a
+/// host attribute's registered name as it is.
+std::string hdf5_dataset_name(Attr a);
+
+/// Writes the system's particles to path (through a temporary name, flushed
+/// and renamed: a file under its real name is always whole):
+/// - /Header: NumPart_ThisFile, NumPart_Total (uint64[6]),
+///   NumPart_Total_HighWord (uint32[6]), MassTable (float64[6]), Time,
+///   Redshift 0, BoxSize 0 (not periodic), NumFilesPerSnapshot 1, Omega0 0,
+///   OmegaLambda 0, HubbleParam 1, Flag_DoublePrecision 1;
+/// - /Parameters: the units, and partix's step index;
+/// - /PartType1: Coordinates, Velocities, Acceleration (N x 3 float64),
+///   ParticleIDs (uint64), Masses only when masses differ (else
+///   MassTable[1]), every other allocated attribute, AngularVelocity for
+///   spinning spheres;
+/// - /VTKHDF: an UnstructuredGrid of VTK_VERTEX cells whose Points and
+///   PointData are hard links to the PartType1 datasets (no copy).
+/// Throws OutputError naming the file.
+void write_snapshot_hdf5(const System& sys, const std::string& path, const Units& units = {});
+
+}  // namespace partix
