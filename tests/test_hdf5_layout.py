@@ -187,6 +187,15 @@ else:
         out = np.genfromtxt(os.path.join(work, "g32", "snapshot_000000.csv"), delimiter=",", names=True)
         check(out["x"][0] == float(np.float32(0.1)), "float32 positions kept as they are")
 
+    # bench/plot_diagnostics.py draws the run's diagnostics.
+    plot = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "bench", "plot_diagnostics.py")
+    png = os.path.join(work, "diagnostics.png")
+    r = subprocess.run([sys.executable, plot, os.path.join(work, "hdf5", "diagnostics.csv"), "-o", png],
+                       capture_output=True, text=True)
+    check(r.returncode == 0 and open(png, "rb").read(4) == b"\x89PNG", "plot_diagnostics.py: " + r.stderr)
+    r = subprocess.run([sys.executable, plot, scene, "-o", png], capture_output=True, text=True)
+    check(r.returncode != 0 and "not a partix diagnostics file" in r.stderr, "plot_diagnostics.py refuses a non-CSV")
+
 if failures:
     print("%d check(s) failed" % len(failures))
     sys.exit(1)

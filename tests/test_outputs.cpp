@@ -3,6 +3,7 @@
 // with what was wrong, the density image centred on the mass.
 #include <gtest/gtest.h>
 #include <oneapi/tbb/global_control.h>
+#include <oneapi/tbb/task_arena.h>
 
 #include <cstring>
 #include <filesystem>
@@ -153,7 +154,8 @@ std::string file_error(const std::string& name, const std::string& content, cons
 TEST(Outputs, BadCsvSaysFileLineAndColumn) {
   EXPECT_HAS(file_error("a.csv", "x,y\n1,2\n"), "missing column 'z'");
   EXPECT_HAS(file_error("a.csv", "x,y\n1,2\n"), "key 'generators[0].path'");
-  EXPECT_HAS(file_error("b.csv", "x,y,z\n1,2,3\n4,nan,6\n"), "b.csv:3: column 'y': expected a finite number, got \"nan\"");
+  EXPECT_HAS(file_error("b.csv", "x,y,z\n1,2,3\n4,nan,6\n"),
+             "b.csv:3: column 'y': expected a finite number, got \"nan\"");
   EXPECT_HAS(file_error("c.csv", "x,y,z\n1,2,3\n4,5\n"), "c.csv:3: expected 3 values (as the header), got 2");
   EXPECT_HAS(file_error("d.csv", "x,y,z,colour\n1,2,3,4\n"), "unknown column 'colour'");
   EXPECT_HAS(file_error("e.csv", "x,y,z,vx\n1,2,3,4\n"), "expected all of vx, vy, vz or none");
@@ -161,6 +163,7 @@ TEST(Outputs, BadCsvSaysFileLineAndColumn) {
   EXPECT_HAS(file_error("g.csv", ""), "empty file");
   EXPECT_HAS(file_error("h.csv", "x,y,z\n"), "no particles");
   EXPECT_HAS(file_error("t.txt", "x,y,z\n"), "cannot tell the format from the extension '.txt'");
+  EXPECT_EQ(file_error("bom.csv", "\xEF\xBB\xBFx,y,z\n+1,2,3\n"), "");  // a spreadsheet's export
   EXPECT_HAS(file_error("i.csv", "x,y,z\n1,2,3\n", "part_types = [1]\n"), "only HDF5 files have part types");
 }
 
@@ -190,6 +193,21 @@ TEST(Outputs, MissingFileNamesIt) {
 
 // The brightest pixel of the projected density is where the mass is
 // densest: the centre of a Plummer sphere placed off the origin.
+// Far-off particles (an escaper at 1e300) and any extent stay off the
+// picture without overflowing a pixel coordinate.
+TEST(Outputs, FarParticlesAreSafe) {
+  SceneDesc s;
+  s.generators.push_back(PlummerDesc{.count = 1000});
+  s.bodies.push_back({.position = {1e300, -1e300, 1e300}, .velocity = {1e300, 1e300, 0}});
+  auto sys = build_system(s);
+  for (RenderView view : {RenderView::XY, RenderView::Perspective})
+    for (RenderColor color : {RenderColor::Density, RenderColor::Speed, RenderColor::Heading}) {
+      const Image img = render(RenderInput::of(sys->store()),
+                               {.view = view, .color = color, .width = 64, .height = 64, .extent = 1e-3});
+      EXPECT_EQ(img.rgb.size(), 64u * 64u * 3u);
+    }
+}
+
 TEST(Outputs, DensityImagePeaksAtThePlummerCentre) {
   SceneDesc s;
   s.generators.push_back(PlummerDesc{.count = 50000, .center = {3.0, -2.0, 1.0}});
@@ -218,12 +236,15 @@ TEST(Outputs, ImagesAreTheSameBitsOnAnyThreadCount) {
   s.generators.push_back(PlummerDesc{.count = 20000});
   auto sys = build_system(s);
   for (RenderColor color : {RenderColor::Density, RenderColor::Speed, RenderColor::Heading}) {
+    // 2048 px: dots of 4 px cross the 16-row bands.
+    const RenderOptions o{.color = color, .width = 2048, .height = 1200};
     Image one, many;
     {
       oneapi::tbb::global_control c(oneapi::tbb::global_control::max_allowed_parallelism, 1);
-      one = render(RenderInput::of(sys->store()), {.color = color, .width = 300, .height = 200});
+      one = render(RenderInput::of(sys->store()), o);
     }
-    many = render(RenderInput::of(sys->store()), {.color = color, .width = 300, .height = 200});
+    oneapi::tbb::task_arena arena(8);
+    arena.execute([&] { many = render(RenderInput::of(sys->store()), o); });
     EXPECT_EQ(one.rgb, many.rgb);
   }
 }

@@ -259,6 +259,24 @@ TEST(RunFolder, AnotherRunsOutputsAreRefusedUnlessOverwrite) {
   EXPECT_FALSE(fs::exists(out / snapshot_file(3)));  // the old run's files are gone
   EXPECT_TRUE(fs::exists(out / snapshot_file(1)));
   EXPECT_EQ(read_file(out / "notes.txt"), "mine\n");  // and only those
+  std::ofstream(out / "snapshot_notes.csv") << "mine too\n";
+  std::ofstream(out / "snapshot_000009.hdf5.tmp") << "left by a killed run";
+  ASSERT_EQ(run_cli("run " + k + " --steps 1 --quiet --overwrite --out " + out.string()).code, 0);
+  EXPECT_TRUE(fs::exists(out / "snapshot_notes.csv"));
+  EXPECT_FALSE(fs::exists(out / "snapshot_000009.hdf5.tmp"));
+}
+
+// --overwrite never deletes what the scene reads: a restart from a
+// snapshot in its own folder is refused with the reason.
+TEST(RunFolder, OverwriteKeepsTheScenesInputs) {
+  const fs::path out = scratch("own_input");
+  ASSERT_EQ(run_cli("run " + shipped_scene("kepler") + " --steps 2 --quiet --out " + out.string()).code, 0);
+  const std::string scene = write_scene("own_input_scene.toml", "[[generators]]\ntype = \"file\"\npath = \"" +
+                                                                    (out / snapshot_file(2)).string() + "\"\n");
+  const Result r = run_cli("run " + scene + " --steps 1 --quiet --overwrite --out " + out.string());
+  EXPECT_EQ(r.code, 4);
+  EXPECT_HAS(r.output, "is an input of this scene: --overwrite would delete it");
+  EXPECT_TRUE(fs::exists(out / snapshot_file(2)));
 }
 
 TEST(RunFolder, AFolderThatCannotBeCreatedIsRefusedBeforeTheRun) {
@@ -285,21 +303,28 @@ theta = 1.0
 type = "plummer"
 count = 100000
 )");
+  // Each round kills the writer while a snapshot's temporary exists: in
+  // the middle of a write (the moment the test waits for).
   for (int round = 0; round < 3; ++round) {
     const fs::path out = scratch("killed");
     Background bg({"run", scene, "--steps", "1000", "--quiet", "--threads", "1", "--out", out.string()});
     ASSERT_GT(bg.pid, 0);
-    ASSERT_TRUE(wait_for(out / snapshot_file(1 + round)));
-    std::this_thread::sleep_for(std::chrono::milliseconds(7 * round));
+    const fs::path tmp = out / (snapshot_file(1 + round) + ".tmp");
+    bool caught = false;
+    for (int k = 0; k < 200000 && !caught; ++k) {
+      caught = fs::exists(tmp);
+      if (!caught) std::this_thread::sleep_for(std::chrono::microseconds(50));
+    }
     kill(bg.pid, SIGKILL);
     bg.wait();
+    ASSERT_TRUE(caught) << "no snapshot write was seen in progress";
     int whole = 0;
     for (const auto& e : fs::directory_iterator(out)) {
       if (e.path().extension() != ".hdf5") continue;
       EXPECT_EQ(read_particle_file(e.path().string()).n, 100000u) << e.path();
       ++whole;
     }
-    EXPECT_GE(whole, 2 + round);
+    EXPECT_GE(whole, 1 + round);  // the initial state and every step before the killed write
   }
 }
 
@@ -330,8 +355,19 @@ TEST(RunFolder, FramesAndRender) {
   const Result missing = run_cli("render " + (out / "nothing.hdf5").string() + " -o x.png");
   EXPECT_EQ(missing.code, 2);
   EXPECT_HAS(missing.output, "nothing.hdf5: no such file");
-  const Result no_frames = run_cli("render --movie " + scratch("empty_dir").string() + " -o run.mp4");
-  EXPECT_NE(no_frames.code, 0);
+  const fs::path empty = scratch("empty_dir");
+  fs::create_directories(empty);
+  const Result no_frames = run_cli("render --movie " + empty.string() + " -o run.mp4");
+  EXPECT_EQ(no_frames.code, 2);
+  EXPECT_HAS(no_frames.output, "no frame_*.png (run the scene with output.frames_every = K)");
+  const Result not_dir = run_cli("render --movie " + (empty / "none").string() + " -o run.mp4");
+  EXPECT_EQ(not_dir.code, 2);
+  EXPECT_HAS(not_dir.output, "not a folder");
+  const Result onto_input =
+      run_cli("render " + (out / snapshot_file(2)).string() + " -o " + (out / snapshot_file(2)).string());
+  EXPECT_EQ(onto_input.code, 2);
+  EXPECT_HAS(onto_input.output, "is the input snapshot");
+  EXPECT_EQ(read_particle_file((out / snapshot_file(2)).string()).n, 2000u);
 }
 
 TEST(RunFolder, VersionIsPrinted) {

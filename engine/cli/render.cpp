@@ -1,5 +1,7 @@
 // partix render: a snapshot to a PNG, a folder of frames to a movie, and
 // the frames a run draws as it goes.
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -63,26 +65,63 @@ bool on_path(const std::string& program) {
   return false;
 }
 
+// ffmpeg reads numbered frames: links 000000.png, 000001.png, ... in a
+// private folder stand for the run's frame_NNNNNN.png (whose numbers are
+// steps), and ffmpeg gets its arguments as an argv (no shell, so no path
+// is ever interpreted).
 int movie(const RenderCommand& c) {
-  std::vector<std::string> frames;
-  for (const auto& e : std::filesystem::directory_iterator(c.input)) {
-    const std::string n = e.path().filename().string();
-    if (n.rfind("frame_", 0) == 0 && e.path().extension() == ".png") frames.push_back(n);
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(c.input, ec)) {
+    std::fprintf(stderr, "error: %s: not a folder (expected a run's output folder with frame_*.png)\n",
+                 c.input.c_str());
+    return kExitScene;
   }
+  std::vector<fs::path> frames;
+  for (const auto& e : fs::directory_iterator(c.input, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("frame_", 0) == 0 && e.path().extension() == ".png") frames.push_back(fs::absolute(e.path()));
+  }
+  std::sort(frames.begin(), frames.end());
   if (frames.empty()) {
     std::fprintf(stderr, "error: %s: no frame_*.png (run the scene with output.frames_every = K)\n", c.input.c_str());
     return kExitScene;
   }
   if (!on_path("ffmpeg")) {
-    std::fprintf(stderr, "error: ffmpeg is not on the PATH (Debian: apt-get install ffmpeg); the %zu frames are in %s\n",
+    std::fprintf(stderr,
+                 "error: ffmpeg is not on the PATH (Debian: apt-get install ffmpeg); the %zu frames are in %s\n",
                  frames.size(), c.input.c_str());
     return kExitOutput;
   }
-  const std::string cmd = "ffmpeg -loglevel error -y -framerate " + std::to_string(c.fps) +
-                          " -pattern_type glob -i '" + c.input + "/frame_*.png' -pix_fmt yuv420p " +
-                          "-vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' '" + c.output + "'";
-  if (std::system(cmd.c_str()) != 0) {
-    std::fprintf(stderr, "error: ffmpeg failed: %s\n", cmd.c_str());
+  const fs::path links = fs::temp_directory_path() / ("partix_movie_" + std::to_string(::getpid()));
+  fs::remove_all(links, ec);
+  fs::create_directories(links, ec);
+  for (std::size_t k = 0; k < frames.size() && !ec; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06zu.png", k);
+    fs::create_symlink(frames[k], links / name, ec);
+  }
+  if (ec) {
+    std::fprintf(stderr, "error: %s: %s\n", links.c_str(), ec.message().c_str());
+    fs::remove_all(links, ec);
+    return kExitOutput;
+  }
+  std::vector<std::string> args = {"ffmpeg",     "-loglevel",
+                                   "error",      "-y",
+                                   "-framerate", std::to_string(c.fps),
+                                   "-i",         (links / "%06d.png").string(),
+                                   "-vf",        "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                                   "-pix_fmt",   "yuv420p",
+                                   c.output};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  int status = -1;
+  if (posix_spawnp(&pid, "ffmpeg", nullptr, nullptr, argv.data(), environ) == 0) waitpid(pid, &status, 0);
+  fs::remove_all(links, ec);
+  if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
+    std::fprintf(stderr, "error: ffmpeg failed to write %s\n", c.output.c_str());
     return kExitOutput;
   }
   if (!c.quiet) std::printf("%s: %zu frames\n", c.output.c_str(), frames.size());
@@ -100,6 +139,9 @@ int render_command(const RenderCommand& c) {
     o.width = c.width;
     o.height = c.height;
     o.extent = c.extent;
+    std::error_code ec;
+    if (std::filesystem::equivalent(c.input, c.output, ec))
+      throw SceneError(c.output + ": is the input snapshot (choose another -o)");
     const ParticleColumns cols = read_particle_file(c.input);
     write_png(render(RenderInput::of(cols), o), c.output);
     if (!c.quiet) std::printf("%s: %zu particles, %dx%d\n", c.output.c_str(), cols.n, c.width, c.height);

@@ -171,7 +171,10 @@ int run_scene(const RunOptions& o) {
   const std::string dir = !o.out.empty() ? o.out : !scene.output.dir.empty() ? scene.output.dir : "out/" + scene.name;
   create_folder(dir);
   const FolderLock lock(dir);  // first: a live run's files are its own, not "another run's"
-  prepare_folder(dir, o.overwrite, snapshot_bytes(sys->store()));
+  std::vector<std::string> inputs;
+  for (const GeneratorDesc& g : scene.generators)
+    if (const auto* f = g.get_if<FileGeneratorDesc>()) inputs.push_back(f->path);
+  prepare_folder(dir, o.overwrite, snapshot_bytes(sys->store()), inputs);
 
   auto diag =
       scene.output.diagnostics_every > 0 ? std::make_unique<DiagnosticsWriter>(dir + "/diagnostics.csv") : nullptr;
@@ -196,12 +199,13 @@ int run_scene(const RunOptions& o) {
     if ((snap_every > 0 && k % snap_every == 0) || k == 0) snapshot(s);
     if (frame_every > 0 && k % frame_every == 0) frames.draw(s, frame_path(dir, k));
   });
-  sys->observe_now();
-
-  Progress progress(total, o.quiet);
+  // Before the first snapshot: a Ctrl-C while it is written waits for it.
   g_signal.store(0);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  sys->observe_now();
+
+  Progress progress(total, o.quiet);
   try {
     for (std::int64_t k = 0; k < total && g_signal.load(std::memory_order_relaxed) == 0; ++k) {
       sys->step();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <regex>
 #include <system_error>
 
 #include "partix/core/error.hpp"
@@ -21,16 +22,11 @@ std::string numbered(const std::string& dir, const char* stem, std::int64_t step
   return dir + "/" + name;
 }
 
-bool starts_with(const std::string& s, const char* p) { return s.rfind(p, 0) == 0; }
-bool ends_with(const std::string& s, const std::string& e) {
-  return s.size() >= e.size() && s.compare(s.size() - e.size(), e.size(), e) == 0;
-}
-
+// Exactly the names a run writes, so a user's snapshot_notes.csv is safe.
 bool is_output(const std::string& name) {
-  if (name == "diagnostics.csv" || name == "counters.csv" || name == "profile.csv") return true;
-  if (starts_with(name, "snapshot_") && (ends_with(name, ".csv") || ends_with(name, ".hdf5"))) return true;
-  if (starts_with(name, "frame_") && ends_with(name, ".png")) return true;
-  return starts_with(name, "checkpoint");
+  static const std::regex outputs(
+      R"(((diagnostics|counters|profile)\.csv|snapshot_[0-9]{6,}\.(csv|hdf5)|frame_[0-9]{6,}\.png)(\.tmp)?)");
+  return std::regex_match(name, outputs);
 }
 
 }  // namespace
@@ -60,27 +56,39 @@ void create_folder(const std::string& dir) {
   if (!fs::is_directory(dir)) throw OutputError(dir + ": exists and is not a folder");
 }
 
-void prepare_folder(const std::string& dir, bool overwrite, double need_bytes) {
+void prepare_folder(const std::string& dir, bool overwrite, double need_bytes, const std::vector<std::string>& inputs) {
   std::error_code ec;
   const std::vector<std::string> old = previous_outputs(dir);
   if (!old.empty() && !overwrite)
     throw OutputError(dir + " holds another run's outputs (" + old.front() +
                       (old.size() > 1 ? " and " + std::to_string(old.size() - 1) + " more" : std::string()) +
                       "): pass --overwrite to replace them, or choose another --out");
+  double freed = 0.0;
+  for (const std::string& name : old) {
+    const std::string p = dir + "/" + name;
+    for (const std::string& in : inputs)
+      if (fs::equivalent(p, in, ec))
+        throw OutputError(p + " is an input of this scene: --overwrite would delete it; copy it out of " + dir +
+                          " or choose another --out");
+    freed += static_cast<double>(fs::file_size(p, ec));
+  }
+  // Checked before anything is removed: a refused run leaves the old one.
+  const fs::space_info space = fs::space(dir, ec);
+  if (!ec && static_cast<double>(space.available) + freed < need_bytes)
+    throw OutputError(dir + ": " + std::to_string(space.available / 1000000) +
+                      " MB free, the run's first outputs need " +
+                      std::to_string(static_cast<long long>(need_bytes / 1e6)) + " MB");
+  // Written and removed: a read-only folder shows now, not at the first row.
+  const std::string probe = dir + "/.partix.probe";
+  std::FILE* f = std::fopen(probe.c_str(), "w");
+  const bool writable = f && std::fputs("partix\n", f) >= 0;
+  if (f && std::fclose(f) != 0) f = nullptr;
+  std::remove(probe.c_str());
+  if (!writable || !f) throw OutputError(dir + ": the output folder is not writable");
   for (const std::string& name : old) {
     fs::remove(dir + "/" + name, ec);
     if (ec) throw OutputError(dir + "/" + name + ": cannot remove (" + ec.message() + ")");
   }
-  // Written and removed: a read-only folder shows now, not at the first row.
-  const std::string probe = dir + "/.partix.probe";
-  std::FILE* f = std::fopen(probe.c_str(), "w");
-  if (!f || std::fputs("partix\n", f) < 0 || std::fclose(f) != 0)
-    throw OutputError(dir + ": the output folder is not writable");
-  std::remove(probe.c_str());
-  const fs::space_info space = fs::space(dir, ec);
-  if (!ec && static_cast<double>(space.available) < need_bytes)
-    throw OutputError(dir + ": " + std::to_string(space.available / 1000000) + " MB free, the run's first outputs need " +
-                      std::to_string(static_cast<long long>(need_bytes / 1e6)) + " MB");
 }
 
 void write_snapshot(const System& sys, const SceneDesc& scene, const std::string& dir) {

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "atomic_file.hpp"
 #include "partix/core/error.hpp"
 
 namespace partix {
@@ -19,12 +20,7 @@ void finish_temporary(std::FILE* f, bool ok, const std::string& tmp, const std::
     std::remove(tmp.c_str());
     throw OutputError(path + ": write failed (disk full?)");
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw OutputError(path + ": " + ec.message());
-  }
+  detail::commit_temporary(tmp, path);
 }
 
 }  // namespace

@@ -35,8 +35,9 @@ void FileGeneratorDesc::place(PlaceContext& c) const {
   const bool vel = !d.velocity[0].empty();
   for (std::size_t i = 0; i < d.n; ++i) {
     const Vec3 x{d.position[0][i] + offset.x, d.position[1][i] + offset.y, d.position[2][i] + offset.z};
-    const Vec3 v = vel ? Vec3{d.velocity[0][i] + velocity.x, d.velocity[1][i] + velocity.y, d.velocity[2][i] + velocity.z}
-                       : velocity;
+    const Vec3 v =
+        vel ? Vec3{d.velocity[0][i] + velocity.x, d.velocity[1][i] + velocity.y, d.velocity[2][i] + velocity.z}
+            : velocity;
     std::optional<double> m;
     if (!d.mass.empty())
       m = d.mass[i];
@@ -62,7 +63,8 @@ PARTIX_PLUGIN(generator_file) {
        .read = [](Keys& r, const SceneDesc&) -> GeneratorDesc {
          FileGeneratorDesc d;
          const std::optional<std::string> given = r.maybe_string("path");
-         if (!given) r.fail("path", "missing required key (expected the file to read: path = \"snap.hdf5\" or \"table.csv\")");
+         if (!given)
+           r.fail("path", "missing required key (expected the file to read: path = \"snap.hdf5\" or \"table.csv\")");
          const std::string path = r.resolve_path(*given);
          const std::string f = r.choice("format", "auto", {"auto", "hdf5", "csv"});
          std::vector<int> types;
@@ -80,6 +82,7 @@ PARTIX_PLUGIN(generator_file) {
          const ParticleFileFormat format = f == "hdf5"  ? ParticleFileFormat::Hdf5
                                            : f == "csv" ? ParticleFileFormat::Csv
                                                         : ParticleFileFormat::Auto;
+         d.path = path;
          try {
            d.data = std::make_shared<const ParticleColumns>(read_particle_file(path, format, types));
          } catch (const SceneError& e) {

@@ -43,8 +43,8 @@ void Writer::attr_string(hid_t obj, const char* name, const std::string& v) cons
   attr(obj, name, t.get(), t.get(), {}, v.data());
 }
 
-void Writer::dataset(hid_t parent, const char* name, hid_t mem_type, hid_t file_type,
-                     const std::vector<hsize_t>& dims, const void* data) const {
+void Writer::dataset(hid_t parent, const char* name, hid_t mem_type, hid_t file_type, const std::vector<hsize_t>& dims,
+                     const void* data) const {
   Id space = space_id(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr));
   Id d = dataset_id(H5Dcreate2(parent, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
   if (!d.valid()) fail(std::string("cannot create dataset ") + name);

@@ -7,6 +7,7 @@
 #include <numeric>
 #include <vector>
 
+#include "atomic_file.hpp"
 #include "hdf5_handle.hpp"
 #include "partix/io/hdf5.hpp"
 
@@ -47,7 +48,8 @@ namespace {
 
 // SoA rows (component c at c * stride) into the N x 3 row-major layout
 // HDF5 readers expect.
-void interleave(const double* rows, std::size_t stride, std::size_t n, std::vector<double>& out) {
+template <class T>
+void interleave(const T* rows, std::size_t stride, std::size_t n, std::vector<T>& out) {
   out.resize(3 * n);
   oneapi::tbb::parallel_for(oneapi::tbb::blocked_range<std::size_t>(0, n, 1 << 14), [&](const auto& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i)
@@ -58,7 +60,8 @@ void interleave(const double* rows, std::size_t stride, std::size_t n, std::vect
 void write_header(const h5::Writer& w, hid_t file, const System& sys, std::uint64_t n, double uniform_mass) {
   h5::Id h = w.group(file, "Header");
   const std::uint64_t counts[6] = {0, n, 0, 0, 0, 0};
-  const std::uint32_t high[6] = {0, static_cast<std::uint32_t>(n >> 32), 0, 0, 0, 0};
+  // NumPart_Total already holds 64 bits; GADGET-2 readers add HighWord << 32.
+  const std::uint32_t high[6] = {0, 0, 0, 0, 0, 0};
   const double mass_table[6] = {0, uniform_mass, 0, 0, 0, 0};
   w.attr(h.get(), "NumPart_ThisFile", H5T_NATIVE_UINT64, H5T_STD_U64LE, {6}, counts);
   w.attr(h.get(), "NumPart_Total", H5T_NATIVE_UINT64, H5T_STD_U64LE, {6}, counts);
@@ -98,13 +101,28 @@ std::vector<std::string> write_particles(const h5::Writer& w, hid_t file, const 
   const hsize_t hn = n;
   std::vector<std::string> written;
   std::vector<double> buf;
+  std::vector<std::uint64_t> buf64;
+  std::vector<std::uint8_t> buf8;
   for (Attr a : s.attributes()) {
     if (a == Attr::Mass && !masses) continue;
     const AttrInfo& info = attr_info(a);
     const std::string name = hdf5_dataset_name(a);
     if (info.components == 3) {
-      interleave(s.vec(a), st, n, buf);
-      w.dataset(g.get(), name.c_str(), H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {hn, 3}, buf.data());
+      // A host may register 3-vectors of any element type.
+      switch (info.type) {
+        case AttrType::F64:
+          interleave(s.scalar(a), st, n, buf);
+          w.dataset(g.get(), name.c_str(), H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {hn, 3}, buf.data());
+          break;
+        case AttrType::U64:
+          interleave(reinterpret_cast<const std::uint64_t*>(s.scalar(a)), st, n, buf64);
+          w.dataset(g.get(), name.c_str(), H5T_NATIVE_UINT64, H5T_STD_U64LE, {hn, 3}, buf64.data());
+          break;
+        case AttrType::U8:
+          interleave(s.flags(a), st, n, buf8);
+          w.dataset(g.get(), name.c_str(), H5T_NATIVE_UINT8, H5T_STD_U8LE, {hn, 3}, buf8.data());
+          break;
+      }
     } else if (a == Attr::Id) {
       w.dataset(g.get(), name.c_str(), H5T_NATIVE_UINT64, H5T_STD_U64LE, {hn}, s.ids());
     } else {
@@ -183,12 +201,7 @@ void write_snapshot_hdf5(const System& sys, const std::string& path, const Units
     std::remove(tmp.c_str());
     throw;
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw OutputError(path + ": " + ec.message());
-  }
+  detail::commit_temporary(tmp, path);
 }
 
 }  // namespace partix

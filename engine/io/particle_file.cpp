@@ -2,9 +2,9 @@
 
 #include <filesystem>
 
+#include "particle_file_read.hpp"
 #include "partix/core/error.hpp"
 #include "partix/plugin/keys.hpp"
-#include "particle_file_read.hpp"
 
 namespace partix {
 namespace detail {
@@ -38,7 +38,12 @@ void check_columns(const ParticleColumns& c, const std::string& path) {
 
 ParticleColumns read_particle_file(const std::string& path, ParticleFileFormat format,
                                    const std::vector<int>& part_types) {
-  if (!std::filesystem::exists(path)) throw SceneError(path + ": no such file");
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status))
+    throw SceneError(path + ": no such file" +
+                     (ec && ec != std::errc::no_such_file_or_directory ? " (" + ec.message() + ")" : ""));
+  if (!std::filesystem::is_regular_file(status)) throw SceneError(path + ": not a regular file");
   if (format == ParticleFileFormat::Auto) {
     const std::string ext = std::filesystem::path(path).extension().string();
     if (ext == ".hdf5" || ext == ".h5" || ext == ".hdf")

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <fstream>
 
+#include "particle_file_read.hpp"
 #include "partix/core/error.hpp"
 #include "partix/io/particle_file.hpp"
-#include "particle_file_read.hpp"
 
 namespace partix {
 
@@ -48,7 +48,8 @@ ParticleColumns read_csv(const std::string& path) {
   // The header: the first line that is neither blank nor a # comment.
   std::vector<std::string> names;
   while (std::getline(in, line)) {
-    ++lineno;
+    // A spreadsheet's byte-order mark is not part of the first name.
+    if (++lineno == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
     if (line.find_first_not_of(" \t\r") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') continue;
     for (std::string_view f : split(line)) names.emplace_back(f);
     break;
@@ -96,7 +97,8 @@ ParticleColumns read_csv(const std::string& path) {
       if (slot[c] < 0) continue;
       double v = 0.0;
       const char* end = f[c].data() + f[c].size();
-      const auto [p, ec] = std::from_chars(f[c].data(), end, v);
+      const char* begin = f[c].data() + (f[c].size() > 1 && f[c][0] == '+' ? 1 : 0);  // from_chars refuses "+1"
+      const auto [p, ec] = std::from_chars(begin, end, v);
       if (ec != std::errc() || p != end || !std::isfinite(v))
         throw SceneError(path + ":" + std::to_string(lineno) + ": column '" + names[c] +
                          "': expected a finite number, got \"" + std::string(f[c]) + "\"");

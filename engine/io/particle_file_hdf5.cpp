@@ -5,9 +5,9 @@
 #include <cmath>
 
 #include "hdf5_handle.hpp"
-#include "partix/plugin/keys.hpp"
-#include "partix/io/hdf5.hpp"
 #include "particle_file_read.hpp"
+#include "partix/io/hdf5.hpp"
+#include "partix/plugin/keys.hpp"
 
 namespace partix::detail {
 namespace {
@@ -32,18 +32,18 @@ struct Reader {
   }
 
   // A dataset of n rows of `width` (1: shape (n), 3: shape (n, 3)) as double.
-  std::vector<double> numbers(hid_t group, const std::string& gname, const char* name, std::size_t n,
-                              int width) const {
+  std::vector<double> numbers(hid_t group, const std::string& gname, const char* name, std::size_t n, int width) const {
     const std::string where = "/" + gname + "/" + name;
     h5::Id d = h5::dataset_id(H5Dopen2(group, name, H5P_DEFAULT));
     if (!d.valid()) fail(where + ": cannot open (truncated or corrupt file?)");
     const std::vector<hsize_t> dims = shape(d.get(), where);
     const bool ok = width == 1 ? (dims.size() == 1 || (dims.size() == 2 && dims[1] == 1))
                                : (dims.size() == 2 && dims[1] == static_cast<hsize_t>(width));
-    if (!ok) fail(where + ": expected shape (" + std::to_string(n) + (width == 1 ? "" : ", 3") + "), got " + describe(dims));
+    if (!ok)
+      fail(where + ": expected shape (" + std::to_string(n) + (width == 1 ? "" : ", 3") + "), got " + describe(dims));
     if (dims[0] != n)
-      fail(where + ": " + std::to_string(dims[0]) + " rows, but the group's Coordinates (or Header NumPart_ThisFile) say " +
-           std::to_string(n));
+      fail(where + ": " + std::to_string(dims[0]) +
+           " rows, but the group's Coordinates (or Header NumPart_ThisFile) say " + std::to_string(n));
     std::vector<double> v(n * static_cast<std::size_t>(width));
     if (n > 0 && H5Dread(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0)
       fail(where + ": cannot read (truncated or corrupt file?)");
@@ -124,11 +124,16 @@ ParticleColumns read_hdf5(const std::string& path, const std::vector<int>& part_
       const std::vector<hsize_t> dims = r.shape(d.get(), "/" + g + "/Coordinates");
       if (dims.size() != 2 || dims[1] != 3)
         r.fail("/" + g + "/Coordinates: expected shape (N, 3), got " + Reader::describe(dims));
+      // A dataset's extent costs nothing on disk: refuse what no memory holds.
+      if (dims[0] > (std::size_t{1} << 36))
+        r.fail("/" + g + "/Coordinates: " + std::to_string(dims[0]) + " rows (more than partix can hold)");
       n = static_cast<std::size_t>(dims[0]);
     }
+    if (n == 0) continue;  // GADGET files keep empty groups
     if (numpart.size() == 6 && numpart[static_cast<std::size_t>(k)] != static_cast<double>(n))
-      r.fail("/Header NumPart_ThisFile[" + std::to_string(k) + "] = " + format_number(numpart[static_cast<std::size_t>(k)]) +
-             " but /" + g + "/Coordinates has " + std::to_string(n) + " rows");
+      r.fail("/Header NumPart_ThisFile[" + std::to_string(k) +
+             "] = " + format_number(numpart[static_cast<std::size_t>(k)]) + " but /" + g + "/Coordinates has " +
+             std::to_string(n) + " rows");
     const std::vector<double> x = r.numbers(grp.get(), g, "Coordinates", n, 3);
     for (std::size_t i = 0; i < n; ++i)
       for (std::size_t c = 0; c < 3; ++c) out.position[c].push_back(x[3 * i + c]);

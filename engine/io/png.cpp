@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "atomic_file.hpp"
 #include "partix/core/error.hpp"
 #include "partix/io/render.hpp"
 
@@ -23,12 +24,7 @@ void write_png(const Image& image, const std::string& path) {
     std::remove(tmp.c_str());
     throw OutputError(path + ": cannot write the PNG (" + why + ")");
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw OutputError(path + ": " + ec.message());
-  }
+  detail::commit_temporary(tmp, path);
 }
 
 }  // namespace partix

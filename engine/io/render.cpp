@@ -47,10 +47,11 @@ struct Rgb {
 // A perceptually ordered dark-to-bright ramp (black, purple, red, orange,
 // pale yellow), in the spirit of matplotlib's inferno.
 Rgb ramp(double t) {
-  static constexpr Rgb stops[] = {{0, 0, 4},       {40, 11, 84},   {101, 21, 110}, {159, 42, 99},
-                                  {212, 72, 66},   {245, 125, 21}, {250, 193, 39}, {252, 255, 164}};
+  static constexpr Rgb stops[] = {{0, 0, 4},     {40, 11, 84},   {101, 21, 110}, {159, 42, 99},
+                                  {212, 72, 66}, {245, 125, 21}, {250, 193, 39}, {252, 255, 164}};
   constexpr int last = static_cast<int>(std::size(stops)) - 1;
-  t = std::clamp(t, 0.0, 1.0) * last;
+  if (!(t >= 0.0)) t = 0.0;  // NaN too
+  t = std::min(t, 1.0) * last;
   const int k = std::min(static_cast<int>(t), last - 1);
   const double f = t - k;
   const Rgb& a = stops[k];
@@ -60,6 +61,7 @@ Rgb ramp(double t) {
 
 // Hue around the colour wheel, full saturation and value.
 Rgb hue(double angle) {
+  if (!std::isfinite(angle)) angle = 0.0;
   const double h = (angle / (2.0 * std::numbers::pi) + 1.0) * 6.0;
   const double f = h - std::floor(h);
   const int sector = static_cast<int>(std::floor(h)) % 6;
@@ -87,6 +89,36 @@ double quantile(std::vector<double> v, double q) {
   const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return v[k];
+}
+
+// A separable Gaussian blur of sigma pixels: a lone particle becomes a
+// faint disc instead of a bright speck, so sparse regions read as sparse.
+void smooth(std::vector<double>& grid, int W, int H, double sigma) {
+  const int r = static_cast<int>(std::ceil(3.0 * sigma));
+  std::vector<double> w(static_cast<std::size_t>(2 * r + 1));
+  double sum = 0.0;
+  for (int k = -r; k <= r; ++k) sum += w[static_cast<std::size_t>(k + r)] = std::exp(-0.5 * k * k / (sigma * sigma));
+  for (double& x : w) x /= sum;
+  std::vector<double> tmp(grid.size(), 0.0);
+  oneapi::tbb::parallel_for(0, H, [&](int y) {
+    const double* row = grid.data() + static_cast<std::size_t>(y) * W;
+    double* out = tmp.data() + static_cast<std::size_t>(y) * W;
+    for (int x = 0; x < W; ++x) {
+      double acc = 0.0;
+      for (int k = std::max(-r, -x); k <= std::min(r, W - 1 - x); ++k)
+        acc += w[static_cast<std::size_t>(k + r)] * row[x + k];
+      out[x] = acc;
+    }
+  });
+  oneapi::tbb::parallel_for(0, H, [&](int y) {
+    double* out = grid.data() + static_cast<std::size_t>(y) * W;
+    for (int x = 0; x < W; ++x) {
+      double acc = 0.0;
+      for (int k = std::max(-r, -y); k <= std::min(r, H - 1 - y); ++k)
+        acc += w[static_cast<std::size_t>(k + r)] * tmp[static_cast<std::size_t>(y + k) * W + x];
+      out[x] = acc;
+    }
+  });
 }
 
 struct Camera {
@@ -158,8 +190,10 @@ Image render(const RenderInput& in, const RenderOptions& o) {
   const double scale = 0.5 * std::min(W, H) / extent;
 
   // Image-plane coordinates (pixels, y down) of every particle; NaN marks
-  // one behind the camera.
+  // one behind the camera or far outside the picture (so no coordinate
+  // beyond the image ever reaches an integer conversion).
   std::vector<float> px(in.n), py(in.n);
+  const double margin = 8.0 + std::max(W, H) / 256.0;
   oneapi::tbb::parallel_for(oneapi::tbb::blocked_range<std::size_t>(0, in.n, 1 << 14), [&](const auto& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const Vec3 q = Vec3{in.x[0][i], in.x[1][i], in.x[2][i]} - cam.centre;
@@ -173,8 +207,13 @@ Image render(const RenderInput& in, const RenderOptions& o) {
         u *= cam.distance / z;
         w *= cam.distance / z;
       }
-      px[i] = static_cast<float>(0.5 * W + u * scale);
-      py[i] = static_cast<float>(0.5 * H - w * scale);
+      const double fx = 0.5 * W + u * scale, fy = 0.5 * H - w * scale;
+      if (!(fx > -margin && fx < W + margin && fy > -margin && fy < H + margin)) {
+        px[i] = py[i] = std::nanf("");
+        continue;
+      }
+      px[i] = static_cast<float>(fx);
+      py[i] = static_cast<float>(fy);
     }
   });
 
@@ -186,12 +225,12 @@ Image render(const RenderInput& in, const RenderOptions& o) {
   auto first_row = [&](std::size_t i) {
     return density ? static_cast<int>(std::floor(py[i] - 0.5f)) : static_cast<int>(std::floor(py[i])) - dot_px / 2;
   };
-  std::vector<std::vector<std::uint32_t>> members(static_cast<std::size_t>(bands));
+  std::vector<std::vector<std::size_t>> members(static_cast<std::size_t>(bands));
   for (std::size_t i = 0; i < in.n; ++i) {
-    if (std::isnan(px[i]) || px[i] < -dot_px - 1 || px[i] > W + dot_px + 1) continue;
+    if (std::isnan(px[i])) continue;
     const int row = first_row(i);
     if (row < -dot_px - 1 || row >= H) continue;
-    members[static_cast<std::size_t>(std::clamp(row, 0, H - 1) / kBand)].push_back(static_cast<std::uint32_t>(i));
+    members[static_cast<std::size_t>(std::clamp(row, 0, H - 1) / kBand)].push_back(i);
   }
 
   if (density) {
@@ -201,7 +240,7 @@ Image render(const RenderInput& in, const RenderOptions& o) {
       // Particles of the band above reach one row into this one.
       for (int from : {b - 1, b}) {
         if (from < 0) continue;
-        for (std::uint32_t i : members[static_cast<std::size_t>(from)]) {
+        for (std::size_t i : members[static_cast<std::size_t>(from)]) {
           const double fx = px[i] - 0.5, fy = py[i] - 0.5;
           const int ix = static_cast<int>(std::floor(fx)), iy = static_cast<int>(std::floor(fy));
           const double ax = fx - ix, ay = fy - iy;
@@ -219,9 +258,10 @@ Image render(const RenderInput& in, const RenderOptions& o) {
         }
       }
     });
+    smooth(grid, W, H, std::max(1.0, std::min(W, H) / 640.0));
     const double top = *std::max_element(grid.begin(), grid.end());
-    // Four decades below the peak map onto the ramp; emptier pixels stay black.
-    constexpr double kDecades = 4.0;
+    // Three decades below the peak map onto the ramp; emptier pixels stay black.
+    constexpr double kDecades = 3.0;
     if (top > 0.0)
       oneapi::tbb::parallel_for(0, H, [&](int y) {
         for (int x = 0; x < W; ++x) {
@@ -242,16 +282,16 @@ Image render(const RenderInput& in, const RenderOptions& o) {
   // Dots: speed on the ramp (up to the 99th percentile), heading on the
   // colour wheel (the direction of motion in the image plane).
   std::vector<double> speed(in.n);
-  for (std::size_t i = 0; i < in.n; ++i)
-    speed[i] = std::sqrt(in.v[0][i] * in.v[0][i] + in.v[1][i] * in.v[1][i] + in.v[2][i] * in.v[2][i]);
-  const double vmax = std::max(quantile(speed, 0.99), 1e-300);
+  for (std::size_t i = 0; i < in.n; ++i) speed[i] = std::hypot(in.v[0][i], in.v[1][i], in.v[2][i]);
+  double vmax = quantile(speed, 0.99);
+  if (!(vmax > 0.0) || !std::isfinite(vmax)) vmax = 1.0;
   for (std::size_t k = 0; k < img.rgb.size(); k += 3) img.rgb[k] = 12, img.rgb[k + 1] = 12, img.rgb[k + 2] = 20;
   oneapi::tbb::parallel_for(0, bands, [&](int b) {
     const int r0 = b * kBand, r1 = std::min(H, r0 + kBand);
     const int reach = (dot_px + kBand - 1) / kBand;
     for (int from = b - reach; from <= b; ++from) {
       if (from < 0) continue;
-      for (std::uint32_t i : members[static_cast<std::size_t>(from)]) {
+      for (std::size_t i : members[static_cast<std::size_t>(from)]) {
         Rgb c;
         if (o.color == RenderColor::Speed) {
           c = ramp(0.15 + 0.85 * speed[i] / vmax);

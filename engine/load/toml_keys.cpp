@@ -311,7 +311,8 @@ void apply_override(toml::table& doc, const std::string& assignment) {
 
 std::string TomlKeys::resolve_path(const std::string& path) const {
   const std::filesystem::path p(path);
-  if (p.is_absolute() || file_.empty() || !std::filesystem::exists(file_)) return path;
+  std::error_code ec;
+  if (p.is_absolute() || file_.empty() || !std::filesystem::is_regular_file(file_, ec)) return path;
   return (std::filesystem::path(file_).parent_path() / p).string();
 }
 

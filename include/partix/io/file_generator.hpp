@@ -20,6 +20,7 @@ namespace partix {
 struct FileGeneratorDesc {
   static constexpr std::string_view kType = "file";
   std::shared_ptr<const ParticleColumns> data;  ///< read_particle_file()'s result
+  std::string path;                             ///< where data came from (outputs never overwrite it)
   Vec3 offset{};
   Vec3 velocity{};
   std::size_t particles() const { return data ? data->n : 0; }

@@ -34,9 +34,7 @@ struct Image {
   std::vector<std::uint8_t> rgb;
   double extent = 0.0;  ///< the half-width of the view drawn (to keep a movie's frames alike)
   std::uint8_t* pixel(int x, int y) { return rgb.data() + 3 * (static_cast<std::size_t>(y) * width + x); }
-  const std::uint8_t* pixel(int x, int y) const {
-    return rgb.data() + 3 * (static_cast<std::size_t>(y) * width + x);
-  }
+  const std::uint8_t* pixel(int x, int y) const { return rgb.data() + 3 * (static_cast<std::size_t>(y) * width + x); }
 };
 
 /// Particle positions (and velocities, masses where given) as renderable
