@@ -9,41 +9,11 @@
 #include <fstream>
 #include <sstream>
 
+#include "scene_shrink.hpp"
 #include "test_util.hpp"
 
 namespace partix {
 namespace {
-
-std::vector<std::string> scene_files() {
-  std::vector<std::string> out;
-  for (const auto& e : std::filesystem::directory_iterator(PARTIX_SCENES))
-    if (e.path().extension() == ".toml") out.push_back(e.path().string());
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
-// Large generated systems are shrunk so that the test stays short; the
-// code paths (tree, groups, parallel splits) are the same. Sanitizers (TSan
-// runs this 50x slower) shrink them further: still several tasks a loop.
-#ifdef PARTIX_SANITIZED
-constexpr std::int64_t kScale = 4, kGeneratedSteps = 4, kFixedSteps = 100;
-#else
-constexpr std::int64_t kScale = 1, kGeneratedSteps = 20, kFixedSteps = 400;
-#endif
-
-void shrink(SceneDesc& s) {
-  auto cap = [](std::int64_t& n, std::int64_t most) { n = std::min(n, most / kScale); };
-  for (GeneratorDesc& g : s.generators) {
-    if (auto* p = g.get_if<PlummerDesc>()) cap(p->count, 6000);
-    if (auto* u = g.get_if<UniformBoxDesc>()) cap(u->count, 6000);
-    if (auto* d = g.get_if<DiskGalaxyDesc>())
-      cap(d->disk_count, 3000), cap(d->bulge.count, 500), cap(d->halo.count, 1500);
-    if (auto* l = g.get_if<GrainLatticeDesc>())
-      l->counts[2] = std::max<std::int64_t>(1, std::min(l->counts[2], 3000 / kScale / (l->counts[0] * l->counts[1])));
-    if (auto* pr = g.get_if<GalaxyPairDesc>())
-      cap(pr->galaxy.disk_count, 2000), cap(pr->galaxy.bulge.count, 300), cap(pr->galaxy.halo.count, 700);
-  }
-}
 
 std::uint64_t run_hash(SceneDesc s, int threads, int steps) {
   s.system.threads = threads;

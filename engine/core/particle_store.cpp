@@ -232,6 +232,14 @@ void ParticleStore::rewind_ids(std::uint64_t next) {
   next_id_ = std::min(next_id_, next);
 }
 
+void ParticleStore::restore_ids(std::uint64_t next) {
+  const std::uint64_t* p = ids();
+  for (std::size_t i = 0; i < size_; ++i)
+    if (p[i] >= next) throw std::invalid_argument("ParticleStore::restore_ids: an id at or above the next id");
+  next_id_ = next;
+  ++layout_version_;
+}
+
 double* ParticleStore::back(Attr a) {
   const int k = back_slot(a);
   if (back_[k].bytes() != column(a).bytes()) back_[k].reset(column(a).bytes());

@@ -351,6 +351,62 @@ void Granular::on_reindex(std::span<const std::uint32_t> old_index, std::size_t)
   impl_->trial_t = -1.0;
 }
 
+// Layout: n, t_commit, then per particle its entry count and entries.
+std::vector<std::uint8_t> Granular::save_state() const {
+  const History& h = impl_->committed;
+  std::vector<std::uint8_t> out;
+  auto put = [&](const void* p, std::size_t bytes) {
+    const auto* b = static_cast<const std::uint8_t*>(p);
+    out.insert(out.end(), b, b + bytes);
+  };
+  const std::uint64_t n = h.n;
+  put(&n, sizeof n);
+  put(&impl_->t_commit, sizeof(double));
+  for (std::size_t i = 0; i < h.n; ++i) {
+    const auto list = h.of(i);
+    const std::uint64_t count = list.size();
+    put(&count, sizeof count);
+    put(list.data(), list.size_bytes());
+  }
+  return out;
+}
+
+void Granular::restore_state(std::span<const std::uint8_t> bytes) {
+  std::size_t at = 0;
+  auto get = [&](void* p, std::size_t len) {
+    if (at + len > bytes.size()) throw std::invalid_argument("granular: contact history truncated");
+    std::memcpy(p, bytes.data() + at, len);
+    at += len;
+  };
+  std::uint64_t n = 0;
+  get(&n, sizeof n);
+  double t = 0.0;
+  get(&t, sizeof t);
+  History h;
+  h.resize(n);
+  for (std::size_t b = 0; b < h.blocks.size(); ++b) h.blocks[b].start.assign(kBlock + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint64_t count = 0;
+    get(&count, sizeof count);
+    if (count > bytes.size() / sizeof(Contact)) throw std::invalid_argument("granular: contact history corrupt");
+    HistoryBlock& hb = h.blocks[i / kBlock];
+    const std::size_t first = hb.entries.size();
+    hb.entries.resize(first + count);
+    get(hb.entries.data() + first, count * sizeof(Contact));
+    hb.start[i % kBlock + 1] = static_cast<std::uint32_t>(hb.entries.size());
+  }
+  // Offsets of the unused tail of the last block stay at its end.
+  if (!h.blocks.empty()) {
+    HistoryBlock& last = h.blocks.back();
+    const std::size_t used = n - (h.blocks.size() - 1) * kBlock;
+    for (std::size_t l = used + 1; l <= kBlock; ++l) last.start[l] = last.start[used];
+  }
+  if (at != bytes.size()) throw std::invalid_argument("granular: contact history has trailing bytes");
+  impl_->committed = std::move(h);
+  impl_->t_commit = t;
+  impl_->trial_t = -1.0;
+}
+
 std::span<const Granular::Contact> Granular::contacts_of(std::size_t i) const { return impl_->committed.of(i); }
 
 std::size_t Granular::contact_count() const { return impl_->committed.size(); }

@@ -82,6 +82,21 @@ void Neighbors::build(const PointsView& p) {
   ++builds_;
 }
 
+std::vector<double> Neighbors::reference_positions() const {
+  if (builds_ == 0) return {};
+  if (desc_.verlet_list) return verlet_.reference();
+  if (method_ == NeighborMethod::KdTree && desc_.skin > 0.0) return x0_;
+  return {};
+}
+
+void Neighbors::restore(const PointsView& p, std::vector<double> x0) {
+  if (x0.empty()) return;
+  if (x0.size() != 3 * p.n) throw std::invalid_argument("Neighbors::restore: positions of another particle count");
+  restored_ = std::move(x0);
+  build(PointsView{restored_.data(), p.n, p.n});
+  built_ = p;
+}
+
 bool Neighbors::update(const PointsView& p, bool force) {
   // Index-based structures survive the store swapping its position buffer
   // (each step commits into a fresh one); a resize or reorder needs a build

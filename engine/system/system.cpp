@@ -80,6 +80,47 @@ System::SavePoint System::save_point() const {
   return p;
 }
 
+SystemState System::save_state() const {
+  SystemState s{.time = time_,
+                .time_comp = time_comp_,
+                .last_dt = last_dt_,
+                .dt = desc_.dt,
+                .step = step_,
+                .evaluations = evaluations_,
+                .jacobian_products = jacobian_products_,
+                .emitted = emitted_,
+                .culled = culled_,
+                .a_valid = a_valid_,
+                .integrator = integrator_->state()};
+  for (const Emitter& e : emitters_) s.emitter_carries.push_back(e.carry());
+  if (neighbors_) s.neighbors = neighbors_->reference_positions();
+  for (const auto& k : kernels_) s.kernels.push_back(k->save_state());
+  return s;
+}
+
+void System::restore_state(const SystemState& s) {
+  if (s.emitter_carries.size() != emitters_.size() || s.kernels.size() != kernels_.size())
+    throw std::invalid_argument("checkpoint: " + std::to_string(s.kernels.size()) + " kernels and " +
+                                std::to_string(s.emitter_carries.size()) + " emitters, the scene has " +
+                                std::to_string(kernels_.size()) + " and " + std::to_string(emitters_.size()));
+  time_ = s.time;
+  time_comp_ = s.time_comp;
+  last_dt_ = s.last_dt;
+  desc_.dt = s.dt;
+  step_ = s.step;
+  evaluations_ = s.evaluations;
+  jacobian_products_ = s.jacobian_products;
+  emitted_ = s.emitted;
+  culled_ = s.culled;
+  a_valid_ = s.a_valid;
+  integrator_->set_state(s.integrator);
+  for (std::size_t k = 0; k < emitters_.size(); ++k) emitters_[k].set_carry(s.emitter_carries[k]);
+  for (std::size_t k = 0; k < kernels_.size(); ++k) kernels_[k]->restore_state(s.kernels[k]);
+  if (!neighbors_planned_) plan_neighbors();
+  if (neighbors_) neighbors_->restore(positions(), s.neighbors);
+  potential_epoch_.assign(potential_epoch_.size(), 0);
+}
+
 void System::roll_back(const SavePoint& p) {
   a_valid_ = false;
   desc_.dt = p.dt;

@@ -1,6 +1,7 @@
 #pragma once
 /// \file
 /// Scene files and outputs (library partix::scene, on top of partix::partix).
+#include "partix/io/checkpoint.hpp"
 #include "partix/io/csv.hpp"
 #include "partix/io/file_generator.hpp"
 #include "partix/io/hdf5.hpp"

@@ -61,6 +61,19 @@ struct Diagnostics {
   std::vector<std::pair<std::string, double>> extra{};  ///< kernels' measures (flock order parameters, ...)
 };
 
+/// Everything a System carries between steps beyond its store: what a
+/// checkpoint writes so that a resumed run continues with the same bits.
+struct SystemState {
+  double time = 0.0, time_comp = 0.0, last_dt = 0.0, dt = 0.0;
+  std::int64_t step = 0, evaluations = 0, jacobian_products = 0;
+  std::uint64_t emitted = 0, culled = 0;
+  bool a_valid = false;
+  std::vector<double> integrator{};                  ///< Integrator::state()
+  std::vector<double> emitter_carries{};             ///< fractional particles each emitter owes
+  std::vector<double> neighbors{};                   ///< Neighbors::reference_positions()
+  std::vector<std::vector<std::uint8_t>> kernels{};  ///< ForceKernel::save_state() of each
+};
+
 class System final : public Derivatives {
  public:
   explicit System(const SystemDesc& desc);
@@ -111,6 +124,12 @@ class System final : public Derivatives {
   void filter_constrained(double* u) const override;
   /// Accepted and rejected steps, derivative evaluations, solver iterations.
   StepCounters counters() const;
+  /// The state between steps beyond the store (see SystemState).
+  SystemState save_state() const;
+  /// Takes back save_state()'s result once the store holds the particles
+  /// it was saved with (same order), in a system built from the same scene.
+  /// Throws std::invalid_argument when the shapes do not match.
+  void restore_state(const SystemState& s);
 
   Diagnostics diagnostics() const;
   double time() const { return time_ + time_comp_; }

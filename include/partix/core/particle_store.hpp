@@ -127,6 +127,12 @@ class ParticleStore {
   /// removed unobserved (a failed step's emission). Throws
   /// std::invalid_argument when a particle still holds one.
   void rewind_ids(std::uint64_t next);
+  /// A checkpoint's restore: the ids column was written whole; the next id
+  /// issued is next (above every id held). Throws std::invalid_argument.
+  void restore_ids(std::uint64_t next);
+  /// A checkpoint's restore: ids as they were (the column is otherwise
+  /// never written from outside).
+  std::uint64_t* mutable_ids() { return reinterpret_cast<std::uint64_t*>(column(Attr::Id).data()); }
 
  private:
   AlignedBuffer& column(Attr a) { return columns_[static_cast<int>(a)]; }

@@ -124,6 +124,13 @@ class ForceKernel {
   /// steps (contact springs) advance it here, so a failed step never
   /// touches it.
   virtual void end_step(const ForceState& /*s*/, double /*dt*/) {}
+  /// What the kernel carries from step to step (contact histories), as
+  /// bytes restore_state() takes back exactly: a checkpoint resumes with the
+  /// same bits. Empty for the stateless kernels (most).
+  virtual std::vector<std::uint8_t> save_state() const { return {}; }
+  /// Takes back save_state()'s bytes, for the same particles in the same
+  /// order. Throws std::invalid_argument for bytes it cannot read.
+  virtual void restore_state(std::span<const std::uint8_t> /*bytes*/) {}
   /// Extra named diagnostics of the state (columns of diagnostics.csv).
   virtual void measures(const ForceState& /*s*/, std::vector<std::pair<std::string, double>>& /*out*/) const {}
 };

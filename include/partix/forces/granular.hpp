@@ -100,6 +100,8 @@ class Granular final : public ForceKernel {
   double potential(const ForceState& s) const override;
   void on_reindex(std::span<const std::uint32_t> old_index, std::size_t old_size) override;
   void end_step(const ForceState& s, double dt) override;
+  std::vector<std::uint8_t> save_state() const override;
+  void restore_state(std::span<const std::uint8_t> bytes) override;
   void measures(const ForceState& s, std::vector<std::pair<std::string, double>>& out) const override;
 
   /// The contact history: for particle index i, the pairs it owns (it has

@@ -65,6 +65,15 @@ class Neighbors {
     kdtree_->for_each_nearest(s, i, k, f);
   }
 
+  /// The positions the structure was last built from (3 blocks of n), for
+  /// a checkpoint; empty when it is rebuilt every step anyway (a grid, a
+  /// k-d tree without skin) or was never built.
+  std::vector<double> reference_positions() const;
+  /// Rebuilds the structure exactly as it was built from x0 (a
+  /// reference_positions() of the same particles in the same order), then
+  /// treats the store's current points p as what it serves.
+  void restore(const PointsView& p, std::vector<double> x0);
+
   const UniformGrid& grid() const { return grid_; }
   std::int64_t builds() const { return builds_; }
   /// Bytes held by the structures, per particle of the last update.
@@ -85,7 +94,8 @@ class Neighbors {
   std::unique_ptr<KdTree> kdtree_{};
   VerletList verlet_{};
   PointsView built_{};
-  std::vector<double> x0_{};  ///< k-d tree with a skin: positions at its build
+  std::vector<double> x0_{};        ///< k-d tree with a skin: positions at its build
+  std::vector<double> restored_{};  ///< the positions a restore() built from
   std::int64_t builds_ = 0;
 };
 

@@ -32,6 +32,8 @@ class VerletList {
     }
   }
 
+  /// Positions at the build (3 blocks of n): what a checkpoint keeps.
+  const std::vector<double>& reference() const { return x0_; }
   std::size_t size() const { return offset_.empty() ? 0 : offset_.size() - 1; }
   std::size_t pairs() const { return list_.size(); }
   std::size_t bytes() const { return 8 * offset_.capacity() + 4 * list_.capacity() + 8 * x0_.capacity(); }
