@@ -8,6 +8,7 @@
 #include <signal.h>
 #include <spawn.h>
 
+#include <algorithm>
 #include <chrono>
 #include <string>
 #include <thread>
@@ -374,6 +375,104 @@ TEST(RunFolder, VersionIsPrinted) {
   const Result r = run_cli("--version");
   EXPECT_EQ(r.code, 0);
   EXPECT_HAS(r.output, "partix 0.");
+}
+
+}  // namespace
+}  // namespace partix::test
+
+namespace partix::test {
+namespace {
+
+void expect_same_snapshot(const fs::path& a, const fs::path& b) {
+  const ParticleColumns x = read_particle_file(a.string()), y = read_particle_file(b.string());
+  ASSERT_EQ(x.n, y.n) << a << " " << b;
+  EXPECT_EQ(x.ids, y.ids);
+  EXPECT_EQ(x.time, y.time);
+  for (std::size_t c = 0; c < 3; ++c) {
+    EXPECT_EQ(x.position[c], y.position[c]) << a;
+    EXPECT_EQ(x.velocity[c], y.velocity[c]) << a;
+  }
+}
+
+std::vector<std::string> listing(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("snapshot_", 0) == 0 || n.rfind("frame_", 0) == 0) names.push_back(n);
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// A scene with emitters, colliders, drag and culling, resumed from the CLI:
+// the same diagnostics file, byte for byte, and the same snapshots as one
+// run straight through.
+TEST(Resume, StraightAndResumedRunsAreTheSame) {
+  const std::string scene = shipped_scene("fountain");
+  const std::string sets = " --set output.snapshot_every=40 --set output.diagnostics_every=7";
+  const fs::path straight = scratch("straight"), resumed = scratch("resumed");
+  ASSERT_EQ(run_cli("run " + scene + " --steps 200 --quiet --out " + straight.string() + sets).code, 0);
+  const Result first =
+      run_cli("run " + scene + " --steps 110 --quiet --checkpoint-every 50 --out " + resumed.string() + sets);
+  ASSERT_EQ(first.code, 0) << first.output;
+  ASSERT_TRUE(fs::exists(resumed / "checkpoint.h5"));
+  const Result more = run_cli("resume " + resumed.string() + " --steps 200 --quiet");
+  ASSERT_EQ(more.code, 0) << more.output;
+  EXPECT_EQ(read_file(resumed / "diagnostics.csv"), read_file(straight / "diagnostics.csv"));
+  EXPECT_EQ(listing(resumed), listing(straight));
+  for (const std::string& name : listing(straight)) expect_same_snapshot(straight / name, resumed / name);
+  // Nothing left to do at step 200; a resume without a checkpoint is refused.
+  const Result done = run_cli("resume " + resumed.string() + " --steps 200");
+  EXPECT_EQ(done.code, 2);
+  EXPECT_HAS(done.output, "the checkpoint is at step 200, at or past --steps 200");
+  const Result none = run_cli("resume " + scratch("no_run").string());
+  EXPECT_EQ(none.code, 2);
+  EXPECT_HAS(none.output, "no checkpoint.h5");
+}
+
+// SIGTERM writes a checkpoint and says how to go on; kill -9 after a
+// checkpoint leaves rows and snapshots past it, which resume trims.
+TEST(Resume, AfterASignalAndAfterKillNine) {
+  const std::string scene = shipped_scene("plummer");
+  const std::vector<std::string> sets = {"--set", "generators.0.count=2000",    "--set", "output.snapshot_every=100",
+                                         "--set", "output.diagnostics_every=10"};
+  std::string set_args;
+  for (const std::string& s : sets) set_args += " " + s;
+  for (int sig : {SIGTERM, SIGKILL}) {
+    const fs::path out = scratch(sig == SIGTERM ? "p_term" : "p_kill");
+    std::vector<std::string> args = {"run",     scene,       "--steps",   "1000000000",
+                                     "--quiet", "--threads", "1",         "--checkpoint-every",
+                                     "100",     "--out",     out.string()};
+    args.insert(args.end(), sets.begin(), sets.end());
+    Background bg(args);
+    ASSERT_GT(bg.pid, 0);
+    ASSERT_TRUE(wait_for(out / "snapshot_000300.hdf5"));
+    kill(bg.pid, sig);
+    const int code = bg.wait();
+    if (sig == SIGTERM) {
+      EXPECT_EQ(code, 143);
+      EXPECT_HAS(read_file(bg.log), "with a checkpoint: partix resume " + out.string());
+    }
+    // Where the checkpoint is: the run goes on 250 steps past it.
+    const std::vector<std::string> count = {"generators.0.count=2000"};
+    SceneDesc s = load_scene(scene, count);
+    auto probe = build_system(s);
+    read_checkpoint(*probe, (out / "checkpoint.h5").string());
+    const std::int64_t at = probe->step_index(), end = at + 250;
+    ASSERT_GE(at, 300);
+    const Result r = run_cli("resume " + out.string() + " --steps " + std::to_string(end) + " --quiet");
+    ASSERT_EQ(r.code, 0) << r.output;
+    const fs::path straight = scratch(sig == SIGTERM ? "p_straight_term" : "p_straight_kill");
+    ASSERT_EQ(
+        run_cli("run " + scene + " --steps " + std::to_string(end) + " --quiet --out " + straight.string() + set_args)
+            .code,
+        0);
+    EXPECT_EQ(read_file(out / "diagnostics.csv"), read_file(straight / "diagnostics.csv")) << sig;
+    EXPECT_EQ(listing(out), listing(straight)) << sig;
+    char last[40];
+    std::snprintf(last, sizeof last, "snapshot_%06lld.hdf5", static_cast<long long>(end));
+    expect_same_snapshot(straight / last, out / last);
+  }
 }
 
 }  // namespace

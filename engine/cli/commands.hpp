@@ -27,7 +27,9 @@ struct RunOptions {
   std::string out;
   bool profile = false;
   bool quiet = false;
-  bool overwrite = false;  ///< replace another run's outputs in the folder
+  bool overwrite = false;             ///< replace another run's outputs in the folder
+  std::int64_t checkpoint_every = 0;  ///< steps between checkpoints (0: only when stopped)
+  bool resume = false;                ///< scene names a run's folder to resume
 };
 
 struct RenderCommand {

@@ -56,6 +56,19 @@ int main_checked(int argc, char** argv) {
   run->add_flag("--profile", ro.profile, "print time per phase and kernel, write DIR/profile.csv");
   run->add_flag("--quiet", ro.quiet, "print nothing but errors");
   run->add_flag("--overwrite", ro.overwrite, "replace another run's outputs in the output folder");
+  std::string checkpoint_every;
+  run->add_option("--checkpoint-every", checkpoint_every, "steps between checkpoints (DIR/checkpoint.h5), 0..1e12");
+
+  RunOptions resume_o;
+  resume_o.resume = true;
+  std::string resume_steps, resume_threads, resume_every;
+  CLI::App* resume = app.add_subcommand("resume", "continue a run from its folder's checkpoint");
+  resume->add_option("dir", resume_o.scene, "the run's output folder (holds checkpoint.h5)")->required();
+  resume->add_option("--steps", resume_steps, "run up to this step (default: the run's own steps)");
+  resume->add_option("--threads", resume_threads, "worker threads, 0..4096 (0: all cores)");
+  resume->add_option("--checkpoint-every", resume_every, "steps between checkpoints, 0..1e12");
+  resume->add_flag("--profile", resume_o.profile, "print time per phase and kernel, write DIR/profile.csv");
+  resume->add_flag("--quiet", resume_o.quiet, "print nothing but errors");
 
   std::string scene;
   std::vector<std::string> sets;
@@ -102,11 +115,26 @@ int main_checked(int argc, char** argv) {
       if (!steps.empty()) ro.steps = parse_integer("--steps", steps, 0, 1'000'000'000'000);
       if (!dt.empty()) ro.dt = parse_positive("--dt", dt);
       if (!threads.empty()) ro.threads = static_cast<int>(parse_integer("--threads", threads, 0, 4096));
+      if (!checkpoint_every.empty())
+        ro.checkpoint_every = parse_integer("--checkpoint-every", checkpoint_every, 0, 1'000'000'000'000);
     } catch (const BadOption& e) {
       std::fprintf(stderr, "error: %s\n", e.message.c_str());
       return kExitScene;
     }
     return partix::cli::run(ro);
+  }
+  if (resume->parsed()) {
+    try {
+      if (!resume_steps.empty()) resume_o.steps = parse_integer("--steps", resume_steps, 0, 1'000'000'000'000);
+      if (!resume_threads.empty())
+        resume_o.threads = static_cast<int>(parse_integer("--threads", resume_threads, 0, 4096));
+      if (!resume_every.empty())
+        resume_o.checkpoint_every = parse_integer("--checkpoint-every", resume_every, 0, 1'000'000'000'000);
+    } catch (const BadOption& e) {
+      std::fprintf(stderr, "error: %s\n", e.message.c_str());
+      return kExitScene;
+    }
+    return partix::cli::run(resume_o);
   }
   if (render->parsed()) {
     try {

@@ -34,7 +34,8 @@ RenderColor parse_color(const std::string& c) {
   throw SceneError("--color: expected density, speed or heading, got \"" + c + "\"");
 }
 
-FrameRenderer::FrameRenderer(const SceneDesc& scene) : scene_(scene), extent_(scene.output.frames_extent) {}
+FrameRenderer::FrameRenderer(const SceneDesc& scene, double extent)
+    : scene_(scene), extent_(extent > 0.0 ? extent : scene.output.frames_extent) {}
 
 void FrameRenderer::draw(const System& s, const std::string& path) {
   RenderOptions o;

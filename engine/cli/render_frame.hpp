@@ -17,8 +17,10 @@ RenderColor parse_color(const std::string& c);
 /// fixed by the first frame so that a movie does not jump.
 class FrameRenderer {
  public:
-  explicit FrameRenderer(const SceneDesc& scene);
+  /// extent: the field of view of earlier frames (0: the scene's, else the first frame's).
+  FrameRenderer(const SceneDesc& scene, double extent);
   void draw(const System& s, const std::string& path);
+  double extent() const { return extent_; }
 
  private:
   const SceneDesc& scene_;

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <memory>
 #include <new>
+#include <sstream>
 
 #include "commands.hpp"
 #include "partix/partix_scene.hpp"
@@ -148,45 +149,51 @@ extern "C" void on_signal(int sig) {
   std::signal(sig, SIG_DFL);
 }
 
-int run_scene(const RunOptions& o) {
-  SceneDesc scene = load_scene(o.scene, o.sets);
-  apply_cli_overrides(o, scene);
-  // More threads than cores only adds contention (and TBB's warnings): the
-  // results are the same bits for any count, so the program uses the cores.
+// More threads than cores only adds contention (and TBB's warnings): the
+// results are the same bits for any count, so the program uses the cores.
+std::unique_ptr<oneapi::tbb::global_control> limit_threads(SceneDesc& scene, bool quiet) {
   const int cores = oneapi::tbb::info::default_concurrency();
   if (scene.system.threads > cores) {
-    if (!o.quiet)
+    if (!quiet)
       std::fprintf(stderr, "partix: %d threads asked for, %d cores here: using %d\n", scene.system.threads, cores,
                    cores);
     scene.system.threads = cores;
   }
-  std::unique_ptr<oneapi::tbb::global_control> limit;
-  if (scene.system.threads > 0)
-    limit = std::make_unique<oneapi::tbb::global_control>(oneapi::tbb::global_control::max_allowed_parallelism,
-                                                          static_cast<std::size_t>(scene.system.threads));
-  std::unique_ptr<System> sys = build_system(scene);
-  check_start(o.scene, scene, *sys);
+  if (scene.system.threads <= 0) return nullptr;
+  return std::make_unique<oneapi::tbb::global_control>(oneapi::tbb::global_control::max_allowed_parallelism,
+                                                       static_cast<std::size_t>(scene.system.threads));
+}
 
-  // Everything is validated: only now does anything touch the disk.
-  const std::string dir = !o.out.empty() ? o.out : !scene.output.dir.empty() ? scene.output.dir : "out/" + scene.name;
-  create_folder(dir);
-  const FolderLock lock(dir);  // first: a live run's files are its own, not "another run's"
-  std::vector<std::string> inputs;
-  for (const GeneratorDesc& g : scene.generators)
-    if (const auto* f = g.get_if<FileGeneratorDesc>()) inputs.push_back(f->path);
-  prepare_folder(dir, o.overwrite, snapshot_bytes(sys->store()), inputs);
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
 
-  auto diag =
-      scene.output.diagnostics_every > 0 ? std::make_unique<DiagnosticsWriter>(dir + "/diagnostics.csv") : nullptr;
+// A run, fresh or resumed: the step loop with its outputs, checkpoints and
+// signals. `resumed` says the folder already holds this run's outputs up to
+// the system's current step.
+int execute(const RunOptions& o, const SceneDesc& scene, System& sys_ref, const std::string& dir, bool resumed,
+            CheckpointRun run) {
+  System* sys = &sys_ref;
+  const std::string checkpoint = dir + "/checkpoint.h5";
+  auto diag = scene.output.diagnostics_every > 0
+                  ? std::make_unique<DiagnosticsWriter>(dir + "/diagnostics.csv", resumed)
+                  : nullptr;
   const std::int64_t diag_every = scene.output.diagnostics_every, snap_every = scene.output.snapshot_every;
-  const std::int64_t frame_every = scene.output.frames_every;
+  const std::int64_t frame_every = scene.output.frames_every, ckpt_every = o.checkpoint_every;
   const std::int64_t total = scene.steps;
-  std::int64_t last_snapshot = -1, last_row = -1;
-  FrameRenderer frames(scene);
+  std::int64_t last_snapshot = resumed ? sys->step_index() : -1, last_row = resumed ? sys->step_index() : -1;
+  FrameRenderer frames(scene, run.frames_extent);
   auto snapshot = [&](System& s) {
     s.ensure_accelerations();
     write_snapshot(s, scene, dir);
     last_snapshot = s.step_index();
+  };
+  auto save = [&](const System& s) {
+    run.frames_extent = frames.extent();
+    write_checkpoint(s, run, checkpoint);
   };
   sys->add_observer([&](System& s) {
     const std::int64_t k = s.step_index();
@@ -198,62 +205,116 @@ int run_scene(const RunOptions& o) {
     }
     if ((snap_every > 0 && k % snap_every == 0) || k == 0) snapshot(s);
     if (frame_every > 0 && k % frame_every == 0) frames.draw(s, frame_path(dir, k));
+    if (ckpt_every > 0 && k % ckpt_every == 0 && k > 0) save(s);
   });
   // Before the first snapshot: a Ctrl-C while it is written waits for it.
   g_signal.store(0);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  sys->observe_now();
+  if (!resumed) sys->observe_now();
 
-  Progress progress(total, o.quiet);
+  const std::int64_t first = sys->step_index();
+  Progress progress(total - first, o.quiet);
   try {
-    for (std::int64_t k = 0; k < total && g_signal.load(std::memory_order_relaxed) == 0; ++k) {
+    while (sys->step_index() < total && g_signal.load(std::memory_order_relaxed) == 0) {
       sys->step();
-      progress.update(sys->step_index(), sys->time(), sys->store().size());
+      progress.update(sys->step_index() - first, sys->time(), sys->store().size());
     }
   } catch (const std::bad_alloc&) {
-    progress.finish(sys->step_index(), sys->time(), sys->store().size());
+    progress.finish(sys->step_index() - first, sys->time(), sys->store().size());
     std::fprintf(stderr,
                  "error: out of memory at step %lld with %zu particles; outputs up to the last good step are "
                  "kept in %s\n",
                  static_cast<long long>(sys->step_index()), sys->store().size(), dir.c_str());
     return kExitOutput;
   } catch (const NonFiniteError& e) {
-    progress.finish(sys->step_index(), sys->time(), sys->store().size());
+    progress.finish(sys->step_index() - first, sys->time(), sys->store().size());
     std::fprintf(stderr, "error: %s (dt = %g, integrator %s); outputs up to the last good step are kept in %s\n",
                  e.what(), scene.system.dt, scene.system.integrator.c_str(), dir.c_str());
     return kExitNonFinite;
   } catch (const SolverError& e) {
-    progress.finish(sys->step_index(), sys->time(), sys->store().size());
+    progress.finish(sys->step_index() - first, sys->time(), sys->store().size());
     std::fprintf(stderr, "error: %s; outputs up to the last good step are kept in %s\n", e.what(), dir.c_str());
     return kExitNonFinite;
   }
-  progress.finish(sys->step_index(), sys->time(), sys->store().size());
+  progress.finish(sys->step_index() - first, sys->time(), sys->store().size());
   // The final state is always on disk, whatever the cadence (and after a
   // signal: the state the run stopped in).
   if (last_snapshot != sys->step_index()) snapshot(*sys);
   if (diag && last_row != sys->step_index()) diag->write(sys->diagnostics());
   if (diag) diag->close();
+  const int sig = g_signal.load();
+  // A stopped run, a run with checkpoints and a resumed one end with a
+  // checkpoint (unless the cadence just wrote it), so each can go on.
+  const bool final_checkpoint = sig != 0 || ckpt_every > 0 || resumed;
+  if (final_checkpoint && !(ckpt_every > 0 && sys->step_index() % ckpt_every == 0 && sys->step_index() > 0)) save(*sys);
   if (o.profile) write_profile(*sys, dir, !o.quiet);
   write_counters(*sys, dir, !o.quiet);
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
-  if (const int sig = g_signal.load(); sig != 0) {
+  if (sig != 0) {
     std::fprintf(stderr,
                  "partix: stopped by %s after step %lld (t = %s); the outputs of every step up to it are "
-                 "complete in %s\n",
+                 "complete in %s, with a checkpoint: partix resume %s\n",
                  sig == SIGINT ? "SIGINT" : "SIGTERM", static_cast<long long>(sys->step_index()),
-                 format_number(sys->time()).c_str(), dir.c_str());
+                 format_number(sys->time()).c_str(), dir.c_str(), dir.c_str());
     return 128 + sig;
   }
   return 0;
 }
 
+int run_scene(const RunOptions& o) {
+  SceneDesc scene = load_scene(o.scene, o.sets);
+  apply_cli_overrides(o, scene);
+  const auto limit = limit_threads(scene, o.quiet);
+  std::unique_ptr<System> sys = build_system(scene);
+  check_start(o.scene, scene, *sys);
+
+  // Everything is validated: only now does anything touch the disk.
+  const std::string dir = !o.out.empty() ? o.out : !scene.output.dir.empty() ? scene.output.dir : "out/" + scene.name;
+  create_folder(dir);
+  const FolderLock lock(dir);  // first: a live run's files are its own, not "another run's"
+  std::vector<std::string> inputs;
+  for (const GeneratorDesc& g : scene.generators)
+    if (const auto* f = g.get_if<FileGeneratorDesc>()) inputs.push_back(f->path);
+  prepare_folder(dir, o.overwrite, snapshot_bytes(sys->store()), inputs);
+  // The scene as run (its text and overrides), for a resume: --steps and
+  // --dt are overrides too.
+  CheckpointRun run{.scene_path = o.scene, .scene_text = read_text(o.scene), .sets = o.sets, .steps = scene.steps};
+  if (o.dt) run.sets.push_back("simulation.dt=" + format_number(*o.dt));
+  return execute(o, scene, *sys, dir, false, run);
+}
+
+int resume_run(const RunOptions& o) {
+  const std::string dir = o.scene;  // resume's argument is the run's folder
+  const std::string checkpoint = dir + "/checkpoint.h5";
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(checkpoint, ec))
+    throw SceneError(dir +
+                     ": no checkpoint.h5 (a run writes one with --checkpoint-every N, and when a signal "
+                     "stops it)");
+  CheckpointRun run = read_checkpoint_run(checkpoint);
+  SceneDesc scene = parse_scene(run.scene_text, run.scene_path, run.sets);
+  scene.steps = o.steps ? *o.steps : run.steps;
+  if (o.threads) scene.system.threads = *o.threads;
+  const auto limit = limit_threads(scene, o.quiet);
+  std::unique_ptr<System> sys = build_system(scene);
+  read_checkpoint(*sys, checkpoint);
+  const std::int64_t at = sys->step_index();
+  if (scene.steps <= at)
+    throw SceneError(dir + ": the checkpoint is at step " + std::to_string(at) + ", at or past --steps " +
+                     std::to_string(scene.steps) + " (give a larger --steps to go on)");
+  run.steps = scene.steps;
+  create_folder(dir);
+  const FolderLock lock(dir);
+  trim_outputs(dir, at, scene);
+  return execute(o, scene, *sys, dir, true, run);
+}
 }  // namespace
 
 int run(const RunOptions& o) {
   try {
-    return run_scene(o);
+    return o.resume ? resume_run(o) : run_scene(o);
   } catch (const SceneError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return kExitScene;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <regex>
 #include <system_error>
 
@@ -25,7 +26,7 @@ std::string numbered(const std::string& dir, const char* stem, std::int64_t step
 // Exactly the names a run writes, so a user's snapshot_notes.csv is safe.
 bool is_output(const std::string& name) {
   static const std::regex outputs(
-      R"(((diagnostics|counters|profile)\.csv|snapshot_[0-9]{6,}\.(csv|hdf5)|frame_[0-9]{6,}\.png)(\.tmp)?)");
+      R"(((diagnostics|counters|profile)\.csv|snapshot_[0-9]{6,}\.(csv|hdf5)|frame_[0-9]{6,}\.png|checkpoint\.h5)(\.tmp)?)");
   return std::regex_match(name, outputs);
 }
 
@@ -89,6 +90,34 @@ void prepare_folder(const std::string& dir, bool overwrite, double need_bytes, c
     fs::remove(dir + "/" + name, ec);
     if (ec) throw OutputError(dir + "/" + name + ": cannot remove (" + ec.message() + ")");
   }
+}
+
+void trim_outputs(const std::string& dir, std::int64_t at, const SceneDesc& scene) {
+  std::error_code ec;
+  const std::int64_t snap_every = scene.output.snapshot_every, diag_every = scene.output.diagnostics_every;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    std::smatch m;
+    static const std::regex numbered(R"((snapshot|frame)_([0-9]{6,})\.(csv|hdf5|png)(\.tmp)?)");
+    if (!std::regex_match(name, m, numbered)) continue;
+    const std::int64_t k = std::stoll(m[2].str());
+    const bool on_cadence = k == 0 || (m[1] == "snapshot" ? snap_every > 0 && k % snap_every == 0 : true);
+    if (k > at || m[4].matched || (k == at && !on_cadence)) fs::remove(e.path(), ec);
+  }
+  const std::string diag = dir + "/diagnostics.csv";
+  if (diag_every <= 0 || !fs::exists(diag, ec)) return;
+  std::ifstream in(diag);
+  std::string line, kept;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (!header) {
+      const std::int64_t k = std::stoll(line.substr(0, line.find(',')));
+      if (k > at || (k == at && k % diag_every != 0 && k != 0)) continue;
+    }
+    header = false;
+    kept += line + '\n';
+  }
+  write_file_whole(diag, kept);
 }
 
 void write_snapshot(const System& sys, const SceneDesc& scene, const std::string& dir) {

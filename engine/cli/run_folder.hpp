@@ -31,6 +31,12 @@ void create_folder(const std::string& dir);
 /// whose free space (counting what would be removed) is below need_bytes.
 void prepare_folder(const std::string& dir, bool overwrite, double need_bytes, const std::vector<std::string>& inputs);
 
+/// Before a resume from step `at`: removes the outputs a straight run would
+/// not have at that point (diagnostics rows, snapshots and frames after
+/// `at`, and the row and snapshot the stopped run added at `at` off its
+/// cadence), so the folder continues as if the run had never stopped.
+void trim_outputs(const std::string& dir, std::int64_t at, const SceneDesc& scene);
+
 /// Writes the system's state in the scene's snapshot format.
 void write_snapshot(const System& sys, const SceneDesc& scene, const std::string& dir);
 

@@ -31,8 +31,8 @@ void append_number(std::string& out, double v) {
   out.append(buf, r.ptr);
 }
 
-DiagnosticsWriter::DiagnosticsWriter(const std::string& path) : path_(path) {
-  f_ = std::fopen(path.c_str(), "w");
+DiagnosticsWriter::DiagnosticsWriter(const std::string& path, bool append) : path_(path), header_written_(append) {
+  f_ = std::fopen(path.c_str(), append ? "a" : "w");
   if (!f_) throw OutputError(path + ": cannot open for writing");
 }
 

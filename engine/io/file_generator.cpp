@@ -88,6 +88,7 @@ PARTIX_PLUGIN(generator_file) {
          } catch (const SceneError& e) {
            r.fail("path", e.what());
          }
+         if (d.data->n == 0) r.fail("path", path + ": no particles in the file");
          return d;
        }});
 }

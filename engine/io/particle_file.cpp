@@ -20,7 +20,6 @@ std::vector<Attr> readable_scalars() {
 }
 
 void check_columns(const ParticleColumns& c, const std::string& path) {
-  if (c.n == 0) throw SceneError(path + ": no particles in the file");
   for (std::size_t i = 0; i < c.mass.size(); ++i)
     if (!(c.mass[i] > 0.0))
       throw SceneError(path + ": particle " + std::to_string(i) + ": mass " + format_number(c.mass[i]) +

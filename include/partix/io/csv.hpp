@@ -13,7 +13,8 @@ namespace partix {
 /// step, time, n, kinetic, potential, energy, px, py, pz, lx, ly, lz.
 class DiagnosticsWriter {
  public:
-  explicit DiagnosticsWriter(const std::string& path);
+  /// append: continue a resumed run's file (its header is there).
+  explicit DiagnosticsWriter(const std::string& path, bool append = false);
   ~DiagnosticsWriter();
   DiagnosticsWriter(const DiagnosticsWriter&) = delete;
   DiagnosticsWriter& operator=(const DiagnosticsWriter&) = delete;
