@@ -1,4 +1,8 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
 
 #include "partix/partix_scene.hpp"
 
@@ -273,6 +277,46 @@ TEST(SceneErrors, FileGeneratorKeys) {
   EXPECT_HAS(error_of(head + "path = \"x.h5\"\npart_types = [1, 1]\n"), "group 1 listed twice");
   EXPECT_HAS(error_of(head + "path = \"x.h5\"\npart_types = []\n"), "expected at least one group");
   EXPECT_HAS(error_of(head + "path = \"x.h5\"\noffset = [1, 2]\n"), "'generators[0].offset'");
+}
+
+}  // namespace
+}  // namespace partix
+
+namespace partix {
+namespace {
+
+// validate reports every error of a file, in file order, the first per key.
+TEST(SceneErrors, EveryErrorOfAFileAtOnce) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("partix_many_" + std::to_string(::getpid()) + ".toml")).string();
+  std::ofstream(path) << "[simulation]\ndt = -0.5\nsteps = \"many\"\nintegrater = \"rk4\"\n"
+                         "[output]\nformat = \"vtk\"\n"
+                         "[[forces]]\ntype = \"gravity\"\ntheta = 7\n"
+                         "[[generators]]\ntype = \"plummer\"\ncount = -3\ncolour = 1\n";
+  const std::vector<std::string> e = scene_file_errors(path);
+  ASSERT_EQ(e.size(), 7u);
+  EXPECT_HAS(e[0], ":2:6: key 'simulation.dt': expected a number > 0");
+  EXPECT_HAS(e[1], ":3:9: key 'simulation.steps'");
+  EXPECT_HAS(e[2], ":4:14: key 'simulation.integrater': unknown key");
+  EXPECT_HAS(e[3], ":6:10: key 'output.format'");
+  EXPECT_HAS(e[4], ":9:9: key 'forces[0].theta'");
+  EXPECT_HAS(e[5], ":12:9: key 'generators[0].count'");
+  EXPECT_HAS(e[6], ":13:10: key 'generators[0].colour': unknown key");
+  // A clean file has none; a syntax error is the one error.
+  std::ofstream(path) << "[simulation]\ndt = 0.1\n[[bodies]]\nposition = [0, 0, 0]\n";
+  EXPECT_TRUE(scene_file_errors(path).empty());
+  std::ofstream(path) << "[simulation\ndt = 0.1\n";
+  ASSERT_EQ(scene_file_errors(path).size(), 1u);
+  EXPECT_HAS(scene_file_errors(path)[0], "TOML syntax error");
+  // The same messages as the run's first error (which stops there).
+  std::ofstream(path) << "[simulation]\ndt = -0.5\nsteps = \"many\"\n";
+  try {
+    load_scene(path);
+    ADD_FAILURE();
+  } catch (const SceneError& x) {
+    EXPECT_EQ(std::string(x.what()), scene_file_errors(path)[0]);
+  }
+  std::filesystem::remove(path);
 }
 
 }  // namespace

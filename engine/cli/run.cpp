@@ -325,6 +325,13 @@ int run(const RunOptions& o) {
 }
 
 int validate(const std::string& scene, const std::vector<std::string>& sets) {
+  // Every error of the file at once (a run stops at the first).
+  const std::vector<std::string> errors = scene_file_errors(scene, sets);
+  if (!errors.empty()) {
+    for (const std::string& e : errors) std::fprintf(stderr, "error: %s\n", e.c_str());
+    if (errors.size() > 1) std::fprintf(stderr, "%s: %zu errors\n", scene.c_str(), errors.size());
+    return kExitScene;
+  }
   try {
     const SceneDesc s = load_scene(scene, sets);
     check_start(scene, s, *build_system(s));

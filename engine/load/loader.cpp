@@ -5,8 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <sstream>
 
@@ -162,37 +164,72 @@ const P& plugin_for(Keys& r, const PluginTable<P>& table) {
   return *table.find(r.require_choice("type", table.names()));
 }
 
-SceneDesc read_document(const toml::table& doc, const std::string& file) {
+// Reads the document. With a sink, every table is read even when an
+// earlier one failed, and every error goes to the sink (the first per key);
+// the whole-scene checks then run only on a clean document (they would
+// repeat the errors as consequences).
+SceneDesc read_document(const toml::table& doc, const std::string& file, detail::ErrorSink* sink = nullptr) {
   SceneDesc s;
-  TomlKeys root(doc, "", file);
-  s.name = root.string("name", s.name);
-  if (auto t = root.table("simulation")) read_simulation(*t, s);
-  if (auto t = root.table("particles")) read_particles(*t, s);
-  if (auto t = root.table("output")) read_output(*t, s);
-  if (auto t = root.table("units")) read_units(*t, s);
-  if (auto t = root.table("cull")) read_cull(*t, s);
+  TomlKeys root(doc, "", file, sink);
+  auto guard = [&](auto&& read) {
+    if (!sink) return read();
+    try {
+      read();
+    } catch (const detail::Reported&) {
+    } catch (const SceneError& e) {
+      sink->messages.emplace_back(e.what());
+    }
+  };
+  guard([&] { s.name = root.string("name", s.name); });
+  guard([&] {
+    if (auto t = root.table("simulation")) read_simulation(*t, s);
+  });
+  guard([&] {
+    if (auto t = root.table("particles")) read_particles(*t, s);
+  });
+  guard([&] {
+    if (auto t = root.table("output")) read_output(*t, s);
+  });
+  guard([&] {
+    if (auto t = root.table("units")) read_units(*t, s);
+  });
+  guard([&] {
+    if (auto t = root.table("cull")) read_cull(*t, s);
+  });
   const Registry& reg = registry();
   // Each plug-in table's keys stay alive for the whole-scene checks.
-  std::vector<std::unique_ptr<Keys>> force_keys = root.tables("forces");
-  for (auto& t : force_keys) {
-    s.forces.push_back(plugin_for(*t, reg.kernels).read(*t, s));
-    t->finish();
-  }
-  for (auto& t : root.tables("bodies")) s.bodies.push_back(read_body(*t));
-  std::vector<std::unique_ptr<Keys>> generator_keys = root.tables("generators");
-  for (auto& t : generator_keys) {
-    s.generators.push_back(plugin_for(*t, reg.generators).read(*t, s));
-    s.generators.back().set = read_fills(*t);
-    t->finish();
-  }
-  for (auto& t : root.tables("colliders")) {
-    s.colliders.push_back(plugin_for(*t, reg.colliders).read(*t));
-    t->finish();
-  }
-  for (auto& t : root.tables("emitters")) s.emitters.push_back(read_emitter(*t));
-  for (std::size_t k = 0; k < s.forces.size(); ++k) s.forces[k].check(s, *force_keys[k]);
-  for (std::size_t k = 0; k < s.generators.size(); ++k) s.generators[k].check(s, *generator_keys[k]);
-  root.finish();
+  std::vector<std::unique_ptr<Keys>> force_keys, generator_keys;
+  guard([&] { force_keys = root.tables("forces"); });
+  for (auto& t : force_keys)
+    guard([&] {
+      s.forces.push_back(plugin_for(*t, reg.kernels).read(*t, s));
+      t->finish();
+    });
+  std::vector<std::unique_ptr<Keys>> body_keys;
+  guard([&] { body_keys = root.tables("bodies"); });
+  for (auto& t : body_keys) guard([&] { s.bodies.push_back(read_body(*t)); });
+  guard([&] { generator_keys = root.tables("generators"); });
+  for (auto& t : generator_keys)
+    guard([&] {
+      s.generators.push_back(plugin_for(*t, reg.generators).read(*t, s));
+      s.generators.back().set = read_fills(*t);
+      t->finish();
+    });
+  std::vector<std::unique_ptr<Keys>> collider_keys, emitter_keys;
+  guard([&] { collider_keys = root.tables("colliders"); });
+  for (auto& t : collider_keys)
+    guard([&] {
+      s.colliders.push_back(plugin_for(*t, reg.colliders).read(*t));
+      t->finish();
+    });
+  guard([&] { emitter_keys = root.tables("emitters"); });
+  for (auto& t : emitter_keys) guard([&] { s.emitters.push_back(read_emitter(*t)); });
+  guard([&] { root.finish(); });
+  if (sink && !sink->messages.empty()) return s;
+  guard([&] {
+    for (std::size_t k = 0; k < s.forces.size(); ++k) s.forces[k].check(s, *force_keys[k]);
+    for (std::size_t k = 0; k < s.generators.size(); ++k) s.generators[k].check(s, *generator_keys[k]);
+  });
   return s;
 }
 
@@ -220,7 +257,9 @@ SceneDesc parse_scene(std::string_view text, const std::string& source, std::spa
   return read_document(doc, source);
 }
 
-SceneDesc load_scene(const std::string& path, std::span<const std::string> overrides) {
+namespace {
+
+std::string read_scene_text(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw SceneError(path + ": is a directory, not a scene file");
   // A device or a pipe (/dev/zero) has no size to bound: scene files only.
@@ -235,7 +274,34 @@ SceneDesc load_scene(const std::string& path, std::span<const std::string> overr
   if (!in) throw SceneError(path + ": cannot open the scene file");
   std::ostringstream text;
   text << in.rdbuf();
-  return parse_scene(text.str(), path, overrides);
+  return text.str();
+}
+
+}  // namespace
+
+SceneDesc load_scene(const std::string& path, std::span<const std::string> overrides) {
+  return parse_scene(read_scene_text(path), path, overrides);
+}
+
+std::vector<std::string> scene_file_errors(const std::string& path, std::span<const std::string> overrides) {
+  register_scene_plugins();
+  try {
+    const std::string text = read_scene_text(path);
+    toml::table doc = parse_text(text, path);
+    for (const std::string& o : overrides) detail::apply_override(doc, o);
+    detail::ErrorSink sink;
+    read_document(doc, path, &sink);
+    // In file order (tables are read in the loader's order).
+    auto line = [&](const std::string& m) {
+      if (m.rfind(path + ":", 0) != 0) return std::numeric_limits<long>::max();
+      return std::strtol(m.c_str() + path.size() + 1, nullptr, 10);
+    };
+    std::stable_sort(sink.messages.begin(), sink.messages.end(),
+                     [&](const std::string& a, const std::string& b) { return line(a) < line(b); });
+    return sink.messages;
+  } catch (const SceneError& e) {
+    return {e.what()};
+  }
 }
 
 }  // namespace partix

@@ -1,5 +1,6 @@
 #include "toml_keys.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <filesystem>
 #include <sstream>
@@ -21,8 +22,8 @@ std::string describe_value(const toml::node& n) {
 
 }  // namespace
 
-TomlKeys::TomlKeys(const toml::table& t, std::string path, std::string file)
-    : t_(t), path_(std::move(path)), file_(std::move(file)) {}
+TomlKeys::TomlKeys(const toml::table& t, std::string path, std::string file, ErrorSink* sink)
+    : t_(t), path_(std::move(path)), file_(std::move(file)), sink_(sink) {}
 
 std::string TomlKeys::key_path(std::string_view key) const {
   return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
@@ -42,11 +43,23 @@ std::string TomlKeys::location(const toml::node* n) const {
 
 void TomlKeys::fail(std::string_view key, const std::string& what) const {
   const toml::node* at = t_.get(key);
-  throw SceneError(location(at ? at : &t_) + ": key '" + key_path(key) + "': " + what);
+  raise(location(at ? at : &t_) + ": key '" + key_path(key) + "': " + what, key);
 }
 
 void TomlKeys::fail_at(const toml::node& n, std::string_view key, const std::string& what) const {
-  throw SceneError(location(&n) + ": key '" + key_path(key) + "': " + what);
+  raise(location(&n) + ": key '" + key_path(key) + "': " + what, key);
+}
+
+// Collecting, the first message about a key is kept (a bad value, then
+// "missing required key" for the same key, is one error).
+void TomlKeys::raise(const std::string& message, std::string_view key) const {
+  if (!sink_) throw SceneError(message);
+  const std::string full = key_path(key);
+  if (std::find(sink_->keys.begin(), sink_->keys.end(), full) == sink_->keys.end()) {
+    sink_->keys.push_back(full);
+    sink_->messages.push_back(message);
+  }
+  throw Reported{};
 }
 
 const toml::node* TomlKeys::get(std::string_view key) {
@@ -54,7 +67,7 @@ const toml::node* TomlKeys::get(std::string_view key) {
   return t_.get(key);
 }
 
-std::optional<double> TomlKeys::maybe_number(std::string_view key, Range r) {
+std::optional<double> TomlKeys::maybe_number_impl(std::string_view key, Range r) {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
   if (!n->is_number()) fail_at(*n, key, "expected " + r.describe() + ", got " + describe_value(*n));
@@ -63,7 +76,7 @@ std::optional<double> TomlKeys::maybe_number(std::string_view key, Range r) {
   return v;
 }
 
-std::optional<std::int64_t> TomlKeys::maybe_integer(std::string_view key, std::int64_t lo, std::int64_t hi) {
+std::optional<std::int64_t> TomlKeys::maybe_integer_impl(std::string_view key, std::int64_t lo, std::int64_t hi) {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
   const std::string want = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
@@ -73,21 +86,22 @@ std::optional<std::int64_t> TomlKeys::maybe_integer(std::string_view key, std::i
   return v;
 }
 
-std::optional<bool> TomlKeys::maybe_boolean(std::string_view key) {
+std::optional<bool> TomlKeys::maybe_boolean_impl(std::string_view key) {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
   if (!n->is_boolean()) fail_at(*n, key, "expected true or false, got " + describe_value(*n));
   return n->as_boolean()->get();
 }
 
-std::optional<std::string> TomlKeys::maybe_string(std::string_view key) {
+std::optional<std::string> TomlKeys::maybe_string_impl(std::string_view key) {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
   if (!n->is_string()) fail_at(*n, key, "expected a string, got " + describe_value(*n));
   return n->as_string()->get();
 }
 
-std::optional<std::string> TomlKeys::maybe_choice(std::string_view key, const std::vector<std::string_view>& options) {
+std::optional<std::string> TomlKeys::maybe_choice_impl(std::string_view key,
+                                                       const std::vector<std::string_view>& options) {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
   const std::string want = one_of(options);
@@ -98,7 +112,7 @@ std::optional<std::string> TomlKeys::maybe_choice(std::string_view key, const st
   fail_at(*n, key, "expected " + want + ", got " + describe_value(*n));
 }
 
-std::optional<Vec3> TomlKeys::maybe_vec3(std::string_view key) {
+std::optional<Vec3> TomlKeys::maybe_vec3_impl(std::string_view key) {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
   const toml::array* arr = n->as_array();
@@ -114,7 +128,7 @@ std::optional<Vec3> TomlKeys::maybe_vec3(std::string_view key) {
   return Vec3{c[0], c[1], c[2]};
 }
 
-std::vector<std::array<std::uint32_t, 2>> TomlKeys::index_pairs(std::string_view key) {
+std::vector<std::array<std::uint32_t, 2>> TomlKeys::index_pairs_impl(std::string_view key) {
   std::vector<std::array<std::uint32_t, 2>> out;
   const toml::node* n = get(key);
   if (!n) return out;
@@ -134,7 +148,7 @@ std::vector<std::array<std::uint32_t, 2>> TomlKeys::index_pairs(std::string_view
   return out;
 }
 
-std::optional<std::vector<double>> TomlKeys::maybe_numbers(std::string_view key, Range r) {
+std::optional<std::vector<double>> TomlKeys::maybe_numbers_impl(std::string_view key, Range r) {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
   const toml::array* arr = n->as_array();
@@ -152,14 +166,14 @@ std::optional<std::vector<double>> TomlKeys::maybe_numbers(std::string_view key,
   return out;
 }
 
-std::unique_ptr<Keys> TomlKeys::table(std::string_view key) {
+std::unique_ptr<Keys> TomlKeys::table_impl(std::string_view key) {
   const toml::node* n = get(key);
   if (!n) return nullptr;
   if (!n->is_table()) fail_at(*n, key, "expected a table, got " + describe_value(*n));
-  return std::make_unique<TomlKeys>(*n->as_table(), key_path(key), file_);
+  return std::make_unique<TomlKeys>(*n->as_table(), key_path(key), file_, sink_);
 }
 
-std::vector<std::unique_ptr<Keys>> TomlKeys::tables(std::string_view key) {
+std::vector<std::unique_ptr<Keys>> TomlKeys::tables_impl(std::string_view key) {
   std::vector<std::unique_ptr<Keys>> out;
   const toml::node* n = get(key);
   if (!n) return out;
@@ -168,9 +182,50 @@ std::vector<std::unique_ptr<Keys>> TomlKeys::tables(std::string_view key) {
   for (std::size_t k = 0; k < arr->size(); ++k) {
     const toml::node& e = *arr->get(k);
     if (!e.is_table()) fail_at(e, key, "expected a table, got " + describe_value(e));
-    out.push_back(std::make_unique<TomlKeys>(*e.as_table(), key_path(key) + "[" + std::to_string(k) + "]", file_));
+    out.push_back(
+        std::make_unique<TomlKeys>(*e.as_table(), key_path(key) + "[" + std::to_string(k) + "]", file_, sink_));
   }
   return out;
+}
+
+std::optional<double> TomlKeys::maybe_number(std::string_view key, Range r) {
+  return recover([&] { return maybe_number_impl(key, r); });
+}
+
+std::optional<std::int64_t> TomlKeys::maybe_integer(std::string_view key, std::int64_t lo, std::int64_t hi) {
+  return recover([&] { return maybe_integer_impl(key, lo, hi); });
+}
+
+std::optional<bool> TomlKeys::maybe_boolean(std::string_view key) {
+  return recover([&] { return maybe_boolean_impl(key); });
+}
+
+std::optional<std::string> TomlKeys::maybe_string(std::string_view key) {
+  return recover([&] { return maybe_string_impl(key); });
+}
+
+std::optional<std::string> TomlKeys::maybe_choice(std::string_view key, const std::vector<std::string_view>& options) {
+  return recover([&] { return maybe_choice_impl(key, options); });
+}
+
+std::optional<Vec3> TomlKeys::maybe_vec3(std::string_view key) {
+  return recover([&] { return maybe_vec3_impl(key); });
+}
+
+std::vector<std::array<std::uint32_t, 2>> TomlKeys::index_pairs(std::string_view key) {
+  return recover([&] { return index_pairs_impl(key); });
+}
+
+std::optional<std::vector<double>> TomlKeys::maybe_numbers(std::string_view key, Range r) {
+  return recover([&] { return maybe_numbers_impl(key, r); });
+}
+
+std::unique_ptr<Keys> TomlKeys::table(std::string_view key) {
+  return recover([&] { return table_impl(key); });
+}
+
+std::vector<std::unique_ptr<Keys>> TomlKeys::tables(std::string_view key) {
+  return recover([&] { return tables_impl(key); });
 }
 
 KeyKind TomlKeys::kind(std::string_view key) const {
@@ -191,6 +246,7 @@ std::vector<std::string> TomlKeys::present_keys() const {
 }
 
 void TomlKeys::finish() {
+  bool reported = false;
   for (const auto& [k, v] : t_) {
     if (asked_.count(k.str())) continue;
     std::string known;
@@ -198,8 +254,14 @@ void TomlKeys::finish() {
       if (!known.empty()) known += ", ";
       known += a;
     }
-    fail_at(v, k.str(), "unknown key (known keys here: " + known + ")");
+    // Collecting, every unknown key of the table is reported.
+    try {
+      fail_at(v, k.str(), "unknown key (known keys here: " + known + ")");
+    } catch (const Reported&) {
+      reported = true;
+    }
   }
+  if (reported) throw Reported{};
 }
 
 // The TOML parser recurses once per dotted-key part, table-header part and

@@ -11,9 +11,20 @@
 
 namespace partix::detail {
 
+/// Where a validation that reports every error collects them: the first
+/// message about each key, in file order.
+struct ErrorSink {
+  std::vector<std::string> keys;
+  std::vector<std::string> messages;
+};
+
+/// Thrown (collecting) after a message went to the sink: the reader of the
+/// table gives up on it, the document goes on with the next one.
+struct Reported {};
+
 class TomlKeys final : public Keys {
  public:
-  TomlKeys(const toml::table& t, std::string path, std::string file);
+  TomlKeys(const toml::table& t, std::string path, std::string file, ErrorSink* sink = nullptr);
 
   std::optional<double> maybe_number(std::string_view key, Range r = kAny) override;
   std::optional<std::int64_t> maybe_integer(std::string_view key, std::int64_t lo, std::int64_t hi) override;
@@ -35,12 +46,35 @@ class TomlKeys final : public Keys {
 
  private:
   [[noreturn]] void fail_at(const toml::node& n, std::string_view key, const std::string& what) const;
+  [[noreturn]] void raise(const std::string& message, std::string_view key) const;
+  // A getter's value, or (collecting, after a bad value was reported) none:
+  // the key then reads as absent and the table goes on.
+  template <class F>
+  auto recover(F&& f) -> decltype(f()) {
+    if (!sink_) return f();
+    try {
+      return f();
+    } catch (const Reported&) {
+      return {};
+    }
+  }
+  std::optional<double> maybe_number_impl(std::string_view key, Range r);
+  std::optional<std::int64_t> maybe_integer_impl(std::string_view key, std::int64_t lo, std::int64_t hi);
+  std::optional<bool> maybe_boolean_impl(std::string_view key);
+  std::optional<std::string> maybe_string_impl(std::string_view key);
+  std::optional<std::string> maybe_choice_impl(std::string_view key, const std::vector<std::string_view>& options);
+  std::optional<Vec3> maybe_vec3_impl(std::string_view key);
+  std::vector<std::array<std::uint32_t, 2>> index_pairs_impl(std::string_view key);
+  std::optional<std::vector<double>> maybe_numbers_impl(std::string_view key, Range r);
+  std::unique_ptr<Keys> table_impl(std::string_view key);
+  std::vector<std::unique_ptr<Keys>> tables_impl(std::string_view key);
   std::string location(const toml::node* n) const;
   const toml::node* get(std::string_view key);
 
   const toml::table& t_;
   std::string path_;
   std::string file_;
+  ErrorSink* sink_ = nullptr;
   std::set<std::string, std::less<>> asked_;
 };
 

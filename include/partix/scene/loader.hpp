@@ -5,6 +5,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "partix/scene/scene_desc.hpp"
 
@@ -12,6 +13,12 @@ namespace partix {
 
 /// Reads and validates a scene file. `overrides` are "section.key=value"
 /// strings applied before validation (the CLI's --set). Throws SceneError.
+/// Every error of a scene file, not only the first: each table is read even
+/// when an earlier one failed, and each key reports its first error (in file
+/// order; a file that does not parse gives its one syntax error). Empty when
+/// the file reads cleanly (building the system can still fail).
+std::vector<std::string> scene_file_errors(const std::string& path, std::span<const std::string> overrides = {});
+
 SceneDesc load_scene(const std::string& path, std::span<const std::string> overrides = {});
 /// Same for text in memory; `source` names it in messages.
 SceneDesc parse_scene(std::string_view text, const std::string& source, std::span<const std::string> overrides = {});
