@@ -86,6 +86,32 @@ TEST(Checkpoint, EveryIntegratorResumesWithTheSameBits) {
   }
 }
 
+// Springs renumbered by culling (a rope whose free end falls out of the
+// box), and emitters with an implicit method (the store's capacity grows
+// as particles come: sums over its blocks must see the same capacity).
+TEST(Checkpoint, CulledSpringsAndGrowingStoresResumeExactly) {
+  const SceneDesc rope = parse_scene(R"(
+[simulation]
+dt = 0.001
+[cull]
+bounds_min = [-1, -1, -0.05]
+bounds_max = [2, 1, 1]
+[[forces]]
+type = "uniform"
+[[generators]]
+type = "rope"
+count = 20
+)",
+                                     "rope.toml");
+  auto probe = build_system(rope);
+  for (int k = 0; k < 150; ++k) probe->step();
+  ASSERT_GT(probe->culled(), 0u);
+  expect_resumes_exactly(rope, 150, "culled rope");
+  SceneDesc fountain = load_scene(std::string(PARTIX_SCENES) + "/fountain.toml");
+  fountain.system.integrator = "backward-euler";
+  expect_resumes_exactly(fountain, 60, "fountain with backward-euler");
+}
+
 // A dense granular packing (about 7 contacts a grain from the start, a
 // Verlet list with a skin): the contact histories and the list built at
 // the last rebuild come back as they were.

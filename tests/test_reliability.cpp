@@ -179,7 +179,8 @@ struct Background {
 };
 
 bool wait_for(const fs::path& p) {
-  for (int k = 0; k < 500 && !fs::exists(p); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  // A minute: sanitizer builds run the background scene ten times slower.
+  for (int k = 0; k < 3000 && !fs::exists(p); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   return fs::exists(p);
 }
 
@@ -446,7 +447,9 @@ TEST(Resume, AfterASignalAndAfterKillNine) {
     args.insert(args.end(), sets.begin(), sets.end());
     Background bg(args);
     ASSERT_GT(bg.pid, 0);
-    ASSERT_TRUE(wait_for(out / "snapshot_000300.hdf5"));
+    // The checkpoint at 300 is written after the snapshot at 300: by the
+    // snapshot at 400 it is on disk.
+    ASSERT_TRUE(wait_for(out / "snapshot_000400.hdf5"));
     kill(bg.pid, sig);
     const int code = bg.wait();
     if (sig == SIGTERM) {

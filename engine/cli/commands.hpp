@@ -29,7 +29,8 @@ struct RunOptions {
   bool quiet = false;
   bool overwrite = false;             ///< replace another run's outputs in the folder
   std::int64_t checkpoint_every = 0;  ///< steps between checkpoints (0: only when stopped)
-  bool resume = false;                ///< scene names a run's folder to resume
+  bool checkpoint_every_given = false;
+  bool resume = false;  ///< scene names a run's folder to resume
 };
 
 struct RenderCommand {

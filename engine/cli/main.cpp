@@ -128,8 +128,10 @@ int main_checked(int argc, char** argv) {
       if (!resume_steps.empty()) resume_o.steps = parse_integer("--steps", resume_steps, 0, 1'000'000'000'000);
       if (!resume_threads.empty())
         resume_o.threads = static_cast<int>(parse_integer("--threads", resume_threads, 0, 4096));
-      if (!resume_every.empty())
+      if (!resume_every.empty()) {
         resume_o.checkpoint_every = parse_integer("--checkpoint-every", resume_every, 0, 1'000'000'000'000);
+        resume_o.checkpoint_every_given = true;
+      }
     } catch (const BadOption& e) {
       std::fprintf(stderr, "error: %s\n", e.message.c_str());
       return kExitScene;

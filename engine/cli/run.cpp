@@ -280,7 +280,12 @@ int run_scene(const RunOptions& o) {
   prepare_folder(dir, o.overwrite, snapshot_bytes(sys->store()), inputs);
   // The scene as run (its text and overrides), for a resume: --steps and
   // --dt are overrides too.
-  CheckpointRun run{.scene_path = o.scene, .scene_text = read_text(o.scene), .sets = o.sets, .steps = scene.steps};
+  // Absolute: a resume from another folder still resolves the scene's files.
+  CheckpointRun run{.scene_path = std::filesystem::absolute(o.scene).string(),
+                    .scene_text = read_text(o.scene),
+                    .sets = o.sets,
+                    .steps = scene.steps,
+                    .checkpoint_every = o.checkpoint_every};
   if (o.dt) run.sets.push_back("simulation.dt=" + format_number(*o.dt));
   return execute(o, scene, *sys, dir, false, run);
 }
@@ -293,6 +298,9 @@ int resume_run(const RunOptions& o) {
     throw SceneError(dir +
                      ": no checkpoint.h5 (a run writes one with --checkpoint-every N, and when a signal "
                      "stops it)");
+  // The folder is ours before its checkpoint is read: no other run can
+  // replace it underneath.
+  const FolderLock lock(dir);
   CheckpointRun run = read_checkpoint_run(checkpoint);
   SceneDesc scene = parse_scene(run.scene_text, run.scene_path, run.sets);
   scene.steps = o.steps ? *o.steps : run.steps;
@@ -305,10 +313,13 @@ int resume_run(const RunOptions& o) {
     throw SceneError(dir + ": the checkpoint is at step " + std::to_string(at) + ", at or past --steps " +
                      std::to_string(scene.steps) + " (give a larger --steps to go on)");
   run.steps = scene.steps;
-  create_folder(dir);
-  const FolderLock lock(dir);
+  RunOptions ro = o;
+  if (o.checkpoint_every_given)
+    run.checkpoint_every = o.checkpoint_every;
+  else
+    ro.checkpoint_every = run.checkpoint_every;  // the run's own cadence goes on
   trim_outputs(dir, at, scene);
-  return execute(o, scene, *sys, dir, true, run);
+  return execute(ro, scene, *sys, dir, true, run);
 }
 }  // namespace
 

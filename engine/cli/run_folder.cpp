@@ -1,6 +1,7 @@
 #include "run_folder.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -108,11 +109,19 @@ void trim_outputs(const std::string& dir, std::int64_t at, const SceneDesc& scen
   if (diag_every <= 0 || !fs::exists(diag, ec)) return;
   std::ifstream in(diag);
   std::string line, kept;
+  std::size_t commas = 0;
   bool header = true;
   while (std::getline(in, line)) {
-    if (!header) {
-      const std::int64_t k = std::stoll(line.substr(0, line.find(',')));
-      if (k > at || (k == at && k % diag_every != 0 && k != 0)) continue;
+    if (header) {
+      commas = static_cast<std::size_t>(std::count(line.begin(), line.end(), ','));
+    } else {
+      // A row cut short by a kill or a full disk is dropped, as is every
+      // row a straight run would not have at this point.
+      std::int64_t k = -1;
+      const auto [p, err] = std::from_chars(line.data(), line.data() + line.size(), k);
+      const bool whole = err == std::errc() && *p == ',' &&
+                         static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) == commas;
+      if (!whole || k > at || (k == at && k % diag_every != 0 && k != 0)) continue;
     }
     header = false;
     kept += line + '\n';

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <stdexcept>
 
 #include "partix/core/error.hpp"
 #include "partix/core/parallel.hpp"
@@ -80,6 +82,24 @@ void Springs::accumulate(const ForceState& s, double* a) const {
 
 double Springs::potential(const ForceState& s) const {
   return deterministic_sum(springs_.size(), [&](std::size_t k) { return spring_force(springs_[k], s).energy; });
+}
+
+std::vector<std::uint8_t> Springs::save_state() const {
+  std::vector<std::uint8_t> out(sizeof(std::uint64_t) + springs_.size() * sizeof(Spring));
+  const std::uint64_t n = springs_.size();
+  std::memcpy(out.data(), &n, sizeof n);
+  if (n) std::memcpy(out.data() + sizeof n, springs_.data(), springs_.size() * sizeof(Spring));
+  return out;
+}
+
+void Springs::restore_state(std::span<const std::uint8_t> bytes) {
+  std::uint64_t n = 0;
+  if (bytes.size() < sizeof n) throw std::invalid_argument("springs: state truncated");
+  std::memcpy(&n, bytes.data(), sizeof n);
+  if (bytes.size() != sizeof n + n * sizeof(Spring)) throw std::invalid_argument("springs: state of another size");
+  springs_.resize(n);
+  if (n) std::memcpy(springs_.data(), bytes.data() + sizeof n, n * sizeof(Spring));
+  build_adjacency();
 }
 
 void Springs::on_reindex(std::span<const std::uint32_t> old_index, std::size_t old_size) {

@@ -33,6 +33,8 @@ void write_store(const h5::Writer& w, hid_t file, const ParticleStore& s) {
   const std::size_t n = s.size(), st = s.stride();
   attr_i64(w, g.get(), "n", static_cast<std::int64_t>(n));
   attr_i64(w, g.get(), "next_id", static_cast<std::int64_t>(s.next_id()));
+  // The capacity too: sums over whole blocks (conjugate gradients) see it.
+  attr_i64(w, g.get(), "stride", static_cast<std::int64_t>(s.stride()));
   w.attr_i32(g.get(), "spin", s.spin() ? 1 : 0);
   std::vector<std::uint8_t> buf;
   for (Attr a : s.attributes()) {
@@ -84,6 +86,7 @@ void write_run(const h5::Writer& w, hid_t file, const System& sys, const Checkpo
   for (const std::string& s : run.sets) sets += s + '\n';
   w.dataset(g.get(), "sets", H5T_NATIVE_UINT8, H5T_STD_U8LE, {sets.size()}, sets.data());
   attr_i64(w, g.get(), "steps", run.steps);
+  attr_i64(w, g.get(), "checkpoint_every", run.checkpoint_every);
   w.attr_f64(g.get(), "frames_extent", run.frames_extent);
 }
 
@@ -186,6 +189,7 @@ CheckpointRun read_checkpoint_run(const std::string& path) {
     at = nl == std::string::npos ? sets.size() : nl + 1;
   }
   run.steps = in.scalar<std::int64_t>(g.get(), "steps", H5T_NATIVE_INT64);
+  run.checkpoint_every = in.scalar<std::int64_t>(g.get(), "checkpoint_every", H5T_NATIVE_INT64);
   run.frames_extent = in.scalar<double>(g.get(), "frames_extent", H5T_NATIVE_DOUBLE);
   return run;
 }
@@ -195,6 +199,8 @@ void read_checkpoint(System& sys, const std::string& path) {
   h5::Id f = open(path);
   {
     h5::Id run = in.group(f.get(), "Run");
+    if (in.scalar<std::int32_t>(run.get(), "format", H5T_NATIVE_INT32) != kFormat)
+      in.fail("written by another version of partix");
     const std::string integrator = in.text(run.get(), "integrator");
     if (integrator != sys.integrator().name())
       throw SceneError(path + ": a checkpoint of a run with integrator " + integrator + ", this scene uses " +
@@ -203,8 +209,14 @@ void read_checkpoint(System& sys, const std::string& path) {
   ParticleStore& s = sys.store();
   {
     h5::Id g = in.group(f.get(), "Store");
-    const auto n = static_cast<std::size_t>(in.scalar<std::int64_t>(g.get(), "n", H5T_NATIVE_INT64));
-    const auto next = static_cast<std::uint64_t>(in.scalar<std::int64_t>(g.get(), "next_id", H5T_NATIVE_INT64));
+    const std::int64_t n_raw = in.scalar<std::int64_t>(g.get(), "n", H5T_NATIVE_INT64);
+    const std::int64_t next_raw = in.scalar<std::int64_t>(g.get(), "next_id", H5T_NATIVE_INT64);
+    const std::int64_t stride_raw = in.scalar<std::int64_t>(g.get(), "stride", H5T_NATIVE_INT64);
+    if (n_raw < 0 || next_raw < n_raw || stride_raw < n_raw || stride_raw > (std::int64_t{1} << 36))
+      in.fail("particle counts n = " + std::to_string(n_raw) + ", next_id = " + std::to_string(next_raw) +
+              ", stride = " + std::to_string(stride_raw));
+    const auto n = static_cast<std::size_t>(n_raw);
+    const auto next = static_cast<std::uint64_t>(next_raw);
     if ((in.scalar<std::int32_t>(g.get(), "spin", H5T_NATIVE_INT32) != 0) != s.spin())
       throw SceneError(path + ": the checkpoint's particles " + (s.spin() ? "do not spin" : "spin") +
                        ", this scene's do" + (s.spin() ? "" : " not"));
@@ -212,17 +224,29 @@ void read_checkpoint(System& sys, const std::string& path) {
       if (H5Lexists(g.get(), std::string(attr_info(a).name).c_str(), H5P_DEFAULT) <= 0)
         throw SceneError(path + ": the checkpoint has no attribute " + std::string(attr_info(a).name) +
                          ", which this scene allocates (a checkpoint of another scene?)");
-    // Empty the store, then take the checkpoint's particles as they were.
-    std::vector<std::uint8_t> keep(s.size(), 0);
-    s.compact(keep);
-    s.rewind_ids(0);
-    s.add(n);
-    const std::size_t st = s.stride();
+    // Every column read (and its extent checked) before the store changes.
+    std::vector<std::vector<std::uint8_t>> columns;
     for (Attr a : s.attributes()) {
       const AttrInfo& info = attr_info(a);
       const std::size_t rows = static_cast<std::size_t>(s.rows(a)), width = info.bytes_per_component();
-      const std::vector<std::uint8_t> b =
-          in.data(g.get(), std::string(info.name), mem_type(info.type), width, rows * n);
+      columns.push_back(in.data(g.get(), std::string(info.name), mem_type(info.type), width, rows * n));
+    }
+    // Empty the store, then take the checkpoint's particles as they were,
+    // with the capacity they had.
+    std::vector<std::uint8_t> keep(s.size(), 0);
+    s.compact(keep);
+    s.rewind_ids(0);
+    s.reserve(static_cast<std::size_t>(stride_raw));
+    s.add(n);
+    const std::size_t st = s.stride();
+    if (st != static_cast<std::size_t>(stride_raw))
+      throw SceneError(path + ": the store's capacity " + std::to_string(st) + " is not the checkpoint's " +
+                       std::to_string(stride_raw));
+    std::size_t column = 0;
+    for (Attr a : s.attributes()) {
+      const AttrInfo& info = attr_info(a);
+      const std::size_t rows = static_cast<std::size_t>(s.rows(a)), width = info.bytes_per_component();
+      const std::vector<std::uint8_t>& b = columns[column++];
       auto* dst = reinterpret_cast<std::uint8_t*>(a == Attr::Id ? static_cast<void*>(s.mutable_ids())
                                                                 : static_cast<void*>(s.flags(a)));
       for (std::size_t r = 0; r < rows; ++r)

@@ -43,6 +43,10 @@ class Springs final : public ForceKernel {
   bool has_potential() const override { return true; }
   double potential(const ForceState& s) const override;
   void on_reindex(std::span<const std::uint32_t> old_index, std::size_t old_size) override;
+  /// The springs as they are now (culling and reordering renumber and drop
+  /// them), for a checkpoint.
+  std::vector<std::uint8_t> save_state() const override;
+  void restore_state(std::span<const std::uint8_t> bytes) override;
   const std::vector<Spring>& springs() const { return springs_; }
 
  private:

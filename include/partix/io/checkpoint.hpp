@@ -18,6 +18,7 @@ struct CheckpointRun {
   std::string scene_text{};
   std::vector<std::string> sets{};
   std::int64_t steps = 0;
+  std::int64_t checkpoint_every = 0;  ///< the run's cadence, kept by a resume
   double frames_extent = 0.0;
 };
 
