@@ -86,27 +86,30 @@ TEST(Checkpoint, EveryIntegratorResumesWithTheSameBits) {
   }
 }
 
-// Springs renumbered by culling (a rope whose free end falls out of the
-// box), and emitters with an implicit method (the store's capacity grows
-// as particles come: sums over its blocks must see the same capacity).
+// Springs renumbered by culling (a cloth hanging from two corners whose
+// free edge falls out of the box: structural, shear and bend springs), and emitters with an implicit method (the
+// store's capacity grows as particles come: sums over its blocks must see the same capacity).
 TEST(Checkpoint, CulledSpringsAndGrowingStoresResumeExactly) {
   const SceneDesc rope = parse_scene(R"(
 [simulation]
 dt = 0.001
 [cull]
-bounds_min = [-1, -1, -0.05]
-bounds_max = [2, 1, 1]
+bounds_min = [-1, -1, -0.4]
+bounds_max = [2, 2, 1]
 [[forces]]
 type = "uniform"
 [[generators]]
-type = "rope"
-count = 20
+type = "cloth"
+count = 6
 )",
-                                     "rope.toml");
+                                     "cloth.toml");
   auto probe = build_system(rope);
-  for (int k = 0; k < 150; ++k) probe->step();
+  for (int k = 0; k < 320; ++k) probe->step();
   ASSERT_GT(probe->culled(), 0u);
-  expect_resumes_exactly(rope, 150, "culled rope");
+  const auto* springs = dynamic_cast<const Springs*>(probe->kernels()[0].get());
+  ASSERT_NE(springs, nullptr);
+  ASSERT_GT(springs->springs().size(), 4u);  // some left, renumbered
+  expect_resumes_exactly(rope, 320, "culled cloth");
   SceneDesc fountain = load_scene(std::string(PARTIX_SCENES) + "/fountain.toml");
   fountain.system.integrator = "backward-euler";
   expect_resumes_exactly(fountain, 60, "fountain with backward-euler");
