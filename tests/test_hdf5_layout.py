@@ -118,8 +118,47 @@ with h5py.File(path, "r") as f:
     check(np.array_equal(csv["mass"], g["Masses"][:]), "masses equal the CSV's")
     check(np.array_equal(csv["charge"], g["Charge"][:]), "charges equal the CSV's")
 
+# A galaxy's components: disk, bulge and halo as PartType2, 3 and 1, each
+# with its MassTable entry, and a VTKHDF view that concatenates them.
+GALAXY = """
+[[forces]]
+type = "gravity"
+[[generators]]
+type = "disk_galaxy"
+disk_count = 300
+disk_mass = 1.0
+bulge_count = 50
+bulge_mass = 0.2
+halo_count = 100
+halo_mass = 4.0
+"""
+gscene = os.path.join(work, "galaxy.toml")
+with open(gscene, "w") as f:
+    f.write(GALAXY)
+r = run("run", gscene, "--steps", "2", "--quiet", "--out", os.path.join(work, "galaxy"))
+check(r.returncode == 0, "galaxy run: " + r.stderr)
+gpath = os.path.join(work, "galaxy", "snapshot_000002.hdf5")
+with h5py.File(gpath, "r") as f:
+    h = f["Header"].attrs
+    check(list(h["NumPart_ThisFile"]) == [0, 100, 300, 50, 0, 0], "PartType counts: halo 1, disk 2, bulge 3")
+    check(np.allclose(h["MassTable"][1:4], [4.0 / 100, 1.0 / 300, 0.2 / 50], rtol=1e-15), "MassTable per type")
+    check("Masses" not in f["PartType2"], "no Masses when each type has one mass")
+    pts = f["VTKHDF/Points"][:]
+    cat = np.concatenate([f["PartType%d/Coordinates" % k][:] for k in (1, 2, 3)])
+    check(np.array_equal(pts, cat), "VTKHDF Points concatenate the PartType groups")
+    check(np.array_equal(f["VTKHDF/PointData/PartType"][:], np.repeat([1, 2, 3], [100, 300, 50])),
+          "VTKHDF PointData/PartType")
+    check(list(f["VTKHDF/NumberOfPoints"]) == [450], "VTKHDF counts every type")
+    ids = np.concatenate([f["PartType%d/ParticleIDs" % k][:] for k in (1, 2, 3)])
+    check(np.array_equal(np.sort(ids), np.arange(450)), "every id once")
+
 if check_yt:
     import yt
+
+    gds = yt.load(gpath)
+    gad = gds.all_data()
+    for k, n in ((1, 100), (2, 300), (3, 50)):
+        check(len(gad["PartType%d" % k, "ParticleIDs"]) == n, "yt reads PartType%d" % k)
 
     ds = yt.load(path)
     ad = ds.all_data()

@@ -76,6 +76,40 @@ TEST(Outputs, CsvRoundTripIsExact) {
   expect_same_columns(sys->store(), read_particle_file(p.string()), false);
 }
 
+// Each particle's component survives both formats and a file generator.
+TEST(Outputs, ComponentsRoundTrip) {
+  SceneDesc s;
+  s.generators.push_back(DiskGalaxyDesc{.disk_count = 200,
+                                        .bulge = {.count = 30, .mass = 0.1, .scale_radius = 0.2},
+                                        .halo = {.count = 70, .mass = 2.0, .scale_radius = 3.0}});
+  s.generators.push_back(PlummerDesc{.count = 10, .center = {20, 0, 0}});
+  auto sys = build_system(s);
+  ASSERT_TRUE(sys->store().has(Attr::Type));
+  const std::uint8_t* t = sys->store().flags(Attr::Type);
+  EXPECT_EQ(t[0], 2);
+  EXPECT_EQ(t[200], 3);
+  EXPECT_EQ(t[230], 1);
+  EXPECT_EQ(t[300], 1);  // another generator's particles: PartType1
+  for (const char* name : {"types.hdf5", "types.csv"}) {
+    const fs::path p = scratch(name);
+    if (std::string(name).ends_with(".csv"))
+      write_snapshot_csv(*sys, p.string());
+    else
+      write_snapshot_hdf5(*sys, p.string());
+    const ParticleColumns c = read_particle_file(p.string());
+    ASSERT_EQ(c.types.size(), 310u) << name;
+    // HDF5 groups by type (PartType1 first): compare by id.
+    for (std::size_t i = 0; i < c.n; ++i) {
+      const std::uint64_t id = c.ids.empty() ? i : c.ids[i];
+      EXPECT_EQ(c.types[i], t[sys->store().find(id)]) << name << " particle " << i;
+    }
+  }
+  // A scene of one component allocates no type array.
+  SceneDesc one;
+  one.generators.push_back(PlummerDesc{.count = 10});
+  EXPECT_FALSE(build_system(one)->store().has(Attr::Type));
+}
+
 TEST(Outputs, UniformMassGoesToTheMassTable) {
   SceneDesc s;
   s.generators.push_back(PlummerDesc{.count = 100});

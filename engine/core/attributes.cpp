@@ -20,6 +20,7 @@ constexpr AttrInfo kBuiltins[kBuiltinAttrCount] = {
     {"pinned", 1, AttrType::U8, {"pinned"}, ""},
     {"id", 1, AttrType::U64, {"id"}, ""},
     {"charge", 1, AttrType::F64, {"charge"}, "charge", true, false},
+    {"type", 1, AttrType::U8, {"type"}, ""},
 };
 
 struct Table {
@@ -33,6 +34,11 @@ Table& table() {
 }
 
 }  // namespace
+
+std::string_view particle_type_name(int type) {
+  static constexpr std::string_view names[kParticleTypes] = {"gas", "halo", "disk", "bulge", "stars", "boundary"};
+  return type >= 0 && type < kParticleTypes ? names[type] : std::string_view("?");
+}
 
 const AttrInfo& attr_info(Attr a) { return table().infos[static_cast<std::size_t>(a)]; }
 

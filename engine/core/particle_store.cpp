@@ -114,6 +114,9 @@ std::size_t ParticleStore::add(std::size_t count) {
     for (std::size_t k = b; k < e; ++k) id[first + k] = base + k;
   });
   next_id_ += count;
+  // Until a generator says otherwise, a particle is GADGET's collisionless
+  // kind (every other attribute starts at zero).
+  if (has(Attr::Type)) std::fill_n(flags(Attr::Type) + first, count, static_cast<std::uint8_t>(ParticleType::Halo));
   size_ += count;
   ++layout_version_;
   return first;

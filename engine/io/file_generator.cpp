@@ -14,6 +14,7 @@ AttrSet FileGeneratorDesc::attributes() const {
   AttrSet a;
   if (!data) return a;
   for (const auto& [attr, values] : data->scalars) a.insert(attr);
+  if (!data->types.empty()) a.insert(Attr::Type);
   return a;
 }
 
@@ -45,6 +46,7 @@ void FileGeneratorDesc::place(PlaceContext& c) const {
       m = *d.uniform_mass;
     const std::size_t k = c.place(x, v, m);
     for (const auto& [attr, values] : d.scalars) c.store.scalar(attr)[k] = values[i];
+    if (!d.types.empty()) c.store.flags(Attr::Type)[k] = d.types[i];
   }
 }
 

@@ -2,16 +2,18 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 
 #include "particle_file_read.hpp"
 #include "partix/core/error.hpp"
 #include "partix/io/particle_file.hpp"
+#include "partix/plugin/keys.hpp"
 
 namespace partix {
 
 std::vector<std::string> csv_read_columns() {
-  std::vector<std::string> c = {"x", "y", "z", "vx", "vy", "vz", "mass"};
+  std::vector<std::string> c = {"x", "y", "z", "vx", "vy", "vz", "mass", "type"};
   for (Attr a : detail::readable_scalars()) c.emplace_back(attr_info(a).columns[0]);
   return c;
 }
@@ -62,7 +64,7 @@ ParticleColumns read_csv(const std::string& path) {
     return s;
   };
   // Where each recognised column lands: 0-2 position, 3-5 velocity, 6 mass,
-  // 7+ the readable scalars; -1 skipped.
+  // 7 type, 8+ the readable scalars; -1 skipped.
   std::vector<int> slot(names.size(), -1);
   std::vector<bool> seen(known.size(), false);
   for (std::size_t c = 0; c < names.size(); ++c) {
@@ -112,8 +114,18 @@ ParticleColumns read_csv(const std::string& path) {
     if (vel) out.velocity[static_cast<std::size_t>(c)] = std::move(cols[static_cast<std::size_t>(3 + c)]);
   }
   if (seen[6]) out.mass = std::move(cols[6]);
+  if (seen[7]) {
+    for (std::size_t i = 0; i < cols[7].size(); ++i) {
+      const double t = cols[7][i];
+      if (t != std::floor(t) || t < 0 || t >= kParticleTypes)
+        throw SceneError(path + ": particle " + std::to_string(i) + ": type " + format_number(t) +
+                         " (expected a whole number in 0..5, GADGET's PartType)");
+      out.types.push_back(static_cast<std::uint8_t>(t));
+    }
+    if (std::all_of(out.types.begin(), out.types.end(), [](std::uint8_t t) { return t == 1; })) out.types.clear();
+  }
   for (std::size_t k = 0; k < scalars.size(); ++k)
-    if (seen[7 + k]) out.scalars.emplace_back(scalars[k], std::move(cols[7 + k]));
+    if (seen[8 + k]) out.scalars.emplace_back(scalars[k], std::move(cols[8 + k]));
   check_columns(out, path);
   return out;
 }

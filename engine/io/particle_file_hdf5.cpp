@@ -130,6 +130,7 @@ ParticleColumns read_hdf5(const std::string& path, const std::vector<int>& part_
       n = static_cast<std::size_t>(dims[0]);
     }
     if (n == 0) continue;  // GADGET files keep empty groups
+    out.types.insert(out.types.end(), n, static_cast<std::uint8_t>(k));
     if (numpart.size() == 6 && numpart[static_cast<std::size_t>(k)] != static_cast<double>(n))
       r.fail("/Header NumPart_ThisFile[" + std::to_string(k) +
              "] = " + format_number(numpart[static_cast<std::size_t>(k)]) + " but /" + g + "/Coordinates has " +
@@ -177,6 +178,7 @@ ParticleColumns read_hdf5(const std::string& path, const std::vector<int>& part_
     first += n;
   }
   out.n = first;
+  if (std::all_of(out.types.begin(), out.types.end(), [](std::uint8_t t) { return t == 1; })) out.types.clear();
   if (any_velocity && !all_velocity) {
     // Some groups at rest: their zeros stand.
   } else if (!any_velocity) {

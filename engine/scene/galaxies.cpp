@@ -1,5 +1,8 @@
 // The self-gravitating generators as plug-ins: Plummer sphere, disk galaxy,
 // galaxy pair (samplers in initial_conditions.cpp).
+#include <algorithm>
+
+#include "partix/core/particle_store.hpp"
 #include "partix/forces/gravity.hpp"
 #include "partix/plugin/registry.hpp"
 #include "partix/scene/initial_conditions.hpp"
@@ -17,15 +20,40 @@ void PlummerDesc::place(PlaceContext& c) const {
 void DiskGalaxyDesc::masses(const SceneDesc&, std::vector<double>& out) const {
   for (double v : distinct_masses(*this)) out.push_back(v);
 }
+namespace {
+
+// Disk, bulge, halo as GADGET's PartType2, 3, 1 (the sampler's order).
+void set_components(ParticleStore& st, std::size_t first, const DiskGalaxyDesc& d) {
+  if (!st.has(Attr::Type)) return;
+  std::uint8_t* t = st.flags(Attr::Type);
+  const std::size_t nd = static_cast<std::size_t>(d.disk_count), nb = static_cast<std::size_t>(d.bulge.count),
+                    nh = static_cast<std::size_t>(d.halo.count);
+  std::fill_n(t + first, nd, static_cast<std::uint8_t>(ParticleType::Disk));
+  std::fill_n(t + first + nd, nb, static_cast<std::uint8_t>(ParticleType::Bulge));
+  std::fill_n(t + first + nd + nb, nh, static_cast<std::uint8_t>(ParticleType::Halo));
+}
+
+}  // namespace
+
+AttrSet DiskGalaxyDesc::attributes() const {
+  const int parts = (disk_count > 0) + (bulge.count > 0) + (halo.count > 0);
+  return parts > 1 ? AttrSet{Attr::Type} : AttrSet{};
+}
+
 void DiskGalaxyDesc::place(PlaceContext& c) const {
+  const std::size_t first = c.store.size();
   place_set(sample_disk_galaxy(*this, gravity_constant(c.scene), c.seed, c.stream), c);
+  set_components(c.store, first, *this);
 }
 
 void GalaxyPairDesc::masses(const SceneDesc&, std::vector<double>& out) const {
   for (double v : distinct_masses(galaxy)) out.push_back(v), out.push_back(v * mass_ratio);
 }
 void GalaxyPairDesc::place(PlaceContext& c) const {
+  const std::size_t first = c.store.size();
   place_set(sample_galaxy_pair(*this, gravity_constant(c.scene), c.seed, c.stream), c);
+  set_components(c.store, first, galaxy);
+  set_components(c.store, first + galaxy.particles(), galaxy);
 }
 
 double gravity_constant(const SceneDesc& s) {

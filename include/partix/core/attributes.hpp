@@ -28,9 +28,18 @@ enum class Attr : std::uint8_t {
   Pinned,        ///< 1 byte; pinned particles do not move
   Id,            ///< 1 uint64, stable across reorder, emission and removal
   Charge,        ///< 1 double, charge units (Coulomb and Lorentz forces)
+  Type,          ///< 1 byte: the component (GADGET's PartType 0..5); allocated by scenes of several
 };
 
-inline constexpr int kBuiltinAttrCount = 10;
+inline constexpr int kBuiltinAttrCount = 11;
+
+/// Components as GADGET numbers them (PartType0..5), the values of
+/// Attr::Type. A scene of one component has no type array: all are Halo
+/// (PartType1, GADGET's collisionless particles).
+enum class ParticleType : std::uint8_t { Gas = 0, Halo = 1, Disk = 2, Bulge = 3, Stars = 4, Boundary = 5 };
+inline constexpr int kParticleTypes = 6;
+/// "gas", "halo", "disk", "bulge", "stars", "boundary".
+std::string_view particle_type_name(int type);
 inline constexpr int kMaxAttrs = 64;  ///< built-ins plus host registrations
 
 enum class AttrType : std::uint8_t { F64, U64, U8 };

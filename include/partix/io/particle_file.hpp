@@ -22,6 +22,9 @@ struct ParticleColumns {
   std::vector<double> mass;                     ///< empty: uniform_mass, else the scene's
   std::optional<double> uniform_mass;           ///< HDF5 MassTable entry, when it holds the mass
   std::vector<std::uint64_t> ids;               ///< empty when the file has none
+  /// Each particle's component (PartType 0..5): from the HDF5 group it came
+  /// from, or a CSV `type` column; empty when all are PartType1.
+  std::vector<std::uint8_t> types;
   /// Per-particle scalar attributes (radius, charge, host ones), by id.
   std::vector<std::pair<Attr, std::vector<double>>> scalars;
   double time = 0.0;  ///< HDF5 Header/Time (0 for CSV)

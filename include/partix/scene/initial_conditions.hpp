@@ -67,6 +67,8 @@ struct DiskGalaxyDesc {
   Vec3 velocity{};
   Vec3 spin{0.0, 0.0, 1.0};  ///< disk angular momentum direction
   std::size_t particles() const { return static_cast<std::size_t>(disk_count + bulge.count + halo.count); }
+  /// The type of each particle (disk, bulge, halo) when it has several components.
+  AttrSet attributes() const;
   void masses(const SceneDesc& s, std::vector<double>& out) const;
   void place(PlaceContext& c) const;
 };
@@ -80,6 +82,7 @@ struct GalaxyPairDesc {
   double separation = 8.0;    ///< initial distance of the centres
   Vec3 spin2{0.0, 0.0, 1.0};  ///< disk axis of the second galaxy
   std::size_t particles() const { return 2 * galaxy.particles(); }
+  AttrSet attributes() const { return galaxy.attributes(); }
   void masses(const SceneDesc& s, std::vector<double>& out) const;
   void place(PlaceContext& c) const;
 };
