@@ -48,7 +48,14 @@ if(PARTIX_SANITIZE)
 endif()
 # Discovery when ctest runs, not at build time: the sanitizer build stays a
 # plain build step.
-gtest_discover_tests(partix_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
+if(PARTIX_SANITIZE MATCHES "address")
+  # One third-party leak on an error path (see lsan.supp); the programs the
+  # tests start inherit the setting.
+  gtest_discover_tests(partix_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+else()
+  gtest_discover_tests(partix_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
+endif()
 
 # The downstream find_package(partix) example against a staged install. Not
 # in sanitizer builds: the host would need the sanitizer runtime too.

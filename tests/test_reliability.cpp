@@ -289,6 +289,12 @@ TEST(RunFolder, AFolderThatCannotBeCreatedIsRefusedBeforeTheRun) {
   EXPECT_HAS(r.output, "cannot create the output folder");
 }
 
+#ifdef PARTIX_SANITIZED
+constexpr int kKillCount = 20000;
+#else
+constexpr int kKillCount = 100000;
+#endif
+
 // kill -9 lands anywhere, a snapshot write included: every file under its
 // real name is still whole (a .tmp may be left, never a short snapshot).
 TEST(RunFolder, KillDuringSnapshotWritesLeavesEveryFileWhole) {
@@ -303,8 +309,7 @@ type = "gravity"
 theta = 1.0
 [[generators]]
 type = "plummer"
-count = 100000
-)");
+count = )" + std::to_string(kKillCount) + "\n");
   // Each round kills the writer while a snapshot's temporary exists: in
   // the middle of a write (the moment the test waits for).
   for (int round = 0; round < 3; ++round) {
@@ -312,8 +317,10 @@ count = 100000
     Background bg({"run", scene, "--steps", "1000", "--quiet", "--threads", "1", "--out", out.string()});
     ASSERT_GT(bg.pid, 0);
     const fs::path tmp = out / (snapshot_file(1 + round) + ".tmp");
+    // Polled until a deadline: sanitizer builds take tens of seconds a step.
     bool caught = false;
-    for (int k = 0; k < 200000 && !caught; ++k) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
+    while (!caught && std::chrono::steady_clock::now() < deadline) {
       caught = fs::exists(tmp);
       if (!caught) std::this_thread::sleep_for(std::chrono::microseconds(50));
     }
@@ -323,7 +330,7 @@ count = 100000
     int whole = 0;
     for (const auto& e : fs::directory_iterator(out)) {
       if (e.path().extension() != ".hdf5") continue;
-      EXPECT_EQ(read_particle_file(e.path().string()).n, 100000u) << e.path();
+      EXPECT_EQ(read_particle_file(e.path().string()).n, static_cast<std::size_t>(kKillCount)) << e.path();
       ++whole;
     }
     EXPECT_GE(whole, 1 + round);  // the initial state and every step before the killed write

@@ -356,6 +356,7 @@ std::vector<std::uint8_t> Granular::save_state() const {
   const History& h = impl_->committed;
   std::vector<std::uint8_t> out;
   auto put = [&](const void* p, std::size_t bytes) {
+    if (bytes == 0) return;  // an empty list's data() may be null
     const auto* b = static_cast<const std::uint8_t*>(p);
     out.insert(out.end(), b, b + bytes);
   };
@@ -375,6 +376,7 @@ void Granular::restore_state(std::span<const std::uint8_t> bytes) {
   std::size_t at = 0;
   auto get = [&](void* p, std::size_t len) {
     if (at + len > bytes.size()) throw std::invalid_argument("granular: contact history truncated");
+    if (len == 0) return;
     std::memcpy(p, bytes.data() + at, len);
     at += len;
   };
