@@ -354,11 +354,15 @@ void Granular::on_reindex(std::span<const std::uint32_t> old_index, std::size_t)
 // Layout: n, t_commit, then per particle its entry count and entries.
 std::vector<std::uint8_t> Granular::save_state() const {
   const History& h = impl_->committed;
-  std::vector<std::uint8_t> out;
-  auto put = [&](const void* p, std::size_t bytes) {
-    if (bytes == 0) return;  // an empty list's data() may be null
-    const auto* b = static_cast<const std::uint8_t*>(p);
-    out.insert(out.end(), b, b + bytes);
+  // Sized first, then filled: one allocation, and no copy from an empty
+  // list's (possibly null) data.
+  const std::size_t bytes = 2 * sizeof(std::uint64_t) + h.n * sizeof(std::uint64_t) + h.size() * sizeof(Contact);
+  std::vector<std::uint8_t> out(bytes);
+  std::size_t at = 0;
+  auto put = [&](const void* p, std::size_t len) {
+    if (len == 0) return;
+    std::memcpy(out.data() + at, p, len);
+    at += len;
   };
   const std::uint64_t n = h.n;
   put(&n, sizeof n);
