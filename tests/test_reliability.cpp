@@ -379,6 +379,25 @@ TEST(RunFolder, FramesAndRender) {
   EXPECT_EQ(read_particle_file((out / snapshot_file(2)).string()).n, 2000u);
 }
 
+// With ffmpeg installed (Debian `ffmpeg`, not in the set-up: optional), a
+// run's frames become a movie; odd sizes are padded, quotes in paths are
+// only characters.
+TEST(RunFolder, MovieFromFrames) {
+  if (std::system("command -v ffmpeg > /dev/null 2>&1") != 0) GTEST_SKIP() << "ffmpeg is not installed";
+  const fs::path out = scratch("movie");
+  ASSERT_EQ(run_cli("run " + shipped_scene("plummer") +
+                    " --steps 6 --quiet --set generators.0.count=2000 --set output.frames_every=2 "
+                    "--set output.frames_size=[129,97] --out " +
+                    out.string())
+                .code,
+            0);
+  const fs::path movie = out / "run o'k.mp4";
+  const Result r = run_cli("render --movie " + out.string() + " -o \"" + movie.string() + "\"");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_HAS(r.output, "4 frames");
+  EXPECT_GT(fs::file_size(movie), 100u);
+}
+
 TEST(RunFolder, VersionIsPrinted) {
   const Result r = run_cli("--version");
   EXPECT_EQ(r.code, 0);
