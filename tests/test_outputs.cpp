@@ -104,10 +104,18 @@ TEST(Outputs, ComponentsRoundTrip) {
       EXPECT_EQ(c.types[i], t[sys->store().find(id)]) << name << " particle " << i;
     }
   }
-  // A scene of one component allocates no type array.
+  // Only PartType1 particles: no type array.
   SceneDesc one;
   one.generators.push_back(PlummerDesc{.count = 10});
   EXPECT_FALSE(build_system(one)->store().has(Attr::Type));
+  // A disk beside a Plummer sphere: the disk's particles are PartType2.
+  SceneDesc mix;
+  mix.generators.push_back(DiskGalaxyDesc{.disk_count = 20});
+  mix.generators.push_back(PlummerDesc{.count = 10, .center = {30, 0, 0}});
+  auto m = build_system(mix);
+  ASSERT_TRUE(m->store().has(Attr::Type));
+  EXPECT_EQ(m->store().flags(Attr::Type)[0], 2);
+  EXPECT_EQ(m->store().flags(Attr::Type)[25], 1);
 }
 
 TEST(Outputs, UniformMassGoesToTheMassTable) {

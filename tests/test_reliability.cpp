@@ -178,9 +178,12 @@ struct Background {
   }
 };
 
-bool wait_for(const fs::path& p) {
-  // A minute: sanitizer builds run the background scene ten times slower.
-  for (int k = 0; k < 3000 && !fs::exists(p); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+// Polled to a deadline: sanitizer builds run the background scene ten to
+// fifty times slower.
+bool wait_for(const fs::path& p, std::chrono::seconds most = std::chrono::seconds(60)) {
+  const auto deadline = std::chrono::steady_clock::now() + most;
+  while (!fs::exists(p) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   return fs::exists(p);
 }
 
@@ -459,23 +462,33 @@ TEST(Resume, StraightAndResumedRunsAreTheSame) {
 
 // SIGTERM writes a checkpoint and says how to go on; kill -9 after a
 // checkpoint leaves rows and snapshots past it, which resume trims.
+#ifdef PARTIX_SANITIZED
+constexpr int kResumeCount = 300, kResumeCadence = 20;
+#else
+constexpr int kResumeCount = 2000, kResumeCadence = 100;
+#endif
+
 TEST(Resume, AfterASignalAndAfterKillNine) {
   const std::string scene = shipped_scene("plummer");
-  const std::vector<std::string> sets = {"--set", "generators.0.count=2000",    "--set", "output.snapshot_every=100",
-                                         "--set", "output.diagnostics_every=10"};
+  // Sanitizer builds (ThreadSanitizer is 50x slower) run a smaller sphere
+  // with a shorter cadence: the same paths.
+  const std::string count = "generators.0.count=" + std::to_string(kResumeCount);
+  const std::string every = std::to_string(kResumeCadence);
+  const std::vector<std::string> sets = {
+      "--set", count, "--set", "output.snapshot_every=" + every, "--set", "output.diagnostics_every=10"};
   std::string set_args;
   for (const std::string& s : sets) set_args += " " + s;
   for (int sig : {SIGTERM, SIGKILL}) {
     const fs::path out = scratch(sig == SIGTERM ? "p_term" : "p_kill");
     std::vector<std::string> args = {"run",     scene,       "--steps",   "1000000000",
                                      "--quiet", "--threads", "1",         "--checkpoint-every",
-                                     "100",     "--out",     out.string()};
+                                     every,     "--out",     out.string()};
     args.insert(args.end(), sets.begin(), sets.end());
     Background bg(args);
     ASSERT_GT(bg.pid, 0);
-    // The checkpoint at 300 is written after the snapshot at 300: by the
-    // snapshot at 400 it is on disk.
-    ASSERT_TRUE(wait_for(out / "snapshot_000400.hdf5"));
+    // The checkpoint at 3 cadences is written after the snapshot there: by
+    // the snapshot at 4 cadences it is on disk.
+    ASSERT_TRUE(wait_for(out / snapshot_file(4 * kResumeCadence), std::chrono::minutes(5)));
     kill(bg.pid, sig);
     const int code = bg.wait();
     if (sig == SIGTERM) {
@@ -483,12 +496,12 @@ TEST(Resume, AfterASignalAndAfterKillNine) {
       EXPECT_HAS(read_file(bg.log), "with a checkpoint: partix resume " + out.string());
     }
     // Where the checkpoint is: the run goes on 250 steps past it.
-    const std::vector<std::string> count = {"generators.0.count=2000"};
-    SceneDesc s = load_scene(scene, count);
+    const std::vector<std::string> count_set = {count};
+    SceneDesc s = load_scene(scene, count_set);
     auto probe = build_system(s);
     read_checkpoint(*probe, (out / "checkpoint.h5").string());
-    const std::int64_t at = probe->step_index(), end = at + 250;
-    ASSERT_GE(at, 300);
+    const std::int64_t at = probe->step_index(), end = at + 5 * kResumeCadence / 2;
+    ASSERT_GE(at, 3 * kResumeCadence);
     const Result r = run_cli("resume " + out.string() + " --steps " + std::to_string(end) + " --quiet");
     ASSERT_EQ(r.code, 0) << r.output;
     const fs::path straight = scratch(sig == SIGTERM ? "p_straight_term" : "p_straight_kill");

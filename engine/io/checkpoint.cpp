@@ -15,7 +15,7 @@
 namespace partix {
 namespace {
 
-constexpr std::int32_t kFormat = 1;
+constexpr std::int32_t kFormat = 2;  // 2: the type attribute
 
 hid_t file_type(AttrType t) {
   return t == AttrType::F64 ? H5T_IEEE_F64LE : t == AttrType::U64 ? H5T_STD_U64LE : H5T_STD_U8LE;

@@ -212,7 +212,7 @@ void view_of(const h5::Writer& w, hid_t file, const std::vector<Group>& groups, 
   h5::Id space = h5::space_id(H5Screate_simple(rank, dims, nullptr));
   h5::Id ds =
       h5::dataset_id(H5Dcreate2(file, target.c_str(), d.file, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT));
-  if (!ds.valid()) w.fail("cannot create " + target);
+  if (!ds.valid() || !ds.close()) w.fail("cannot create " + target);
 }
 
 // VTKHDF 1.0 UnstructuredGrid: one VTK_VERTEX cell per particle.
@@ -263,8 +263,13 @@ void write_snapshot_hdf5(const System& sys, const std::string& path, const Units
     if (!f.valid()) throw OutputError(path + ": write failed (cannot create " + tmp + ")");
     write_header(w, f.get(), sys, groups, masses);
     write_parameters(w, f.get(), sys, units);
+    // Every group holds the same datasets (the same attributes, Masses in
+    // all or none): the view takes the first group's list.
     std::vector<Written> datasets;
-    for (const Group& g : groups) datasets = write_group(w, f.get(), s, g, differ);
+    for (const Group& g : groups) {
+      std::vector<Written> here = write_group(w, f.get(), s, g, differ);
+      if (datasets.empty()) datasets = std::move(here);
+    }
     write_vtkhdf(w, f.get(), groups, datasets);
     if (H5Fflush(f.get(), H5F_SCOPE_GLOBAL) < 0 || !f.close()) w.fail("cannot flush");
   } catch (...) {

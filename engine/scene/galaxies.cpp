@@ -35,9 +35,10 @@ void set_components(ParticleStore& st, std::size_t first, const DiskGalaxyDesc& 
 
 }  // namespace
 
+// A disk or a bulge is not GADGET's default PartType1: their particles
+// carry their type (a halo alone needs none).
 AttrSet DiskGalaxyDesc::attributes() const {
-  const int parts = (disk_count > 0) + (bulge.count > 0) + (halo.count > 0);
-  return parts > 1 ? AttrSet{Attr::Type} : AttrSet{};
+  return disk_count > 0 || bulge.count > 0 ? AttrSet{Attr::Type} : AttrSet{};
 }
 
 void DiskGalaxyDesc::place(PlaceContext& c) const {

@@ -28,14 +28,14 @@ enum class Attr : std::uint8_t {
   Pinned,        ///< 1 byte; pinned particles do not move
   Id,            ///< 1 uint64, stable across reorder, emission and removal
   Charge,        ///< 1 double, charge units (Coulomb and Lorentz forces)
-  Type,          ///< 1 byte: the component (GADGET's PartType 0..5); allocated by scenes of several
+  Type,          ///< 1 byte: the component (GADGET's PartType 0..5); allocated when a generator places other than 1
 };
 
 inline constexpr int kBuiltinAttrCount = 11;
 
 /// Components as GADGET numbers them (PartType0..5), the values of
-/// Attr::Type. A scene of one component has no type array: all are Halo
-/// (PartType1, GADGET's collisionless particles).
+/// Attr::Type. A scene whose generators place only PartType1 (GADGET's
+/// collisionless particles) has no type array.
 enum class ParticleType : std::uint8_t { Gas = 0, Halo = 1, Disk = 2, Bulge = 3, Stars = 4, Boundary = 5 };
 inline constexpr int kParticleTypes = 6;
 /// "gas", "halo", "disk", "bulge", "stars", "boundary".

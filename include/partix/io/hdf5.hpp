@@ -18,19 +18,22 @@ namespace partix {
 /// host attribute's registered name as it is.
 std::string hdf5_dataset_name(Attr a);
 
-/// Writes the system's particles to path (through a temporary name, flushed
+/// Writes the system's particles to path (through a temporary name, fsynced
 /// and renamed: a file under its real name is always whole):
 /// - /Header: NumPart_ThisFile, NumPart_Total (uint64[6]),
-///   NumPart_Total_HighWord (uint32[6]), MassTable (float64[6]), Time,
-///   Redshift 0, BoxSize 0 (not periodic), NumFilesPerSnapshot 1, Omega0 0,
-///   OmegaLambda 0, HubbleParam 1, Flag_DoublePrecision 1;
+///   NumPart_Total_HighWord (uint32[6], zeros), MassTable (float64[6]),
+///   Time, Redshift 0, BoxSize 0 (not periodic), NumFilesPerSnapshot 1,
+///   Omega0 0, OmegaLambda 0, HubbleParam 1, Flag_DoublePrecision 1;
 /// - /Parameters: the units, and partix's step index;
-/// - /PartType1: Coordinates, Velocities, Acceleration (N x 3 float64),
-///   ParticleIDs (uint64), Masses only when masses differ (else
-///   MassTable[1]), every other allocated attribute, AngularVelocity for
-///   spinning spheres;
+/// - /PartTypeK for each component K present (all PartType1 without a type
+///   attribute): Coordinates, Velocities, Acceleration (N x 3 float64),
+///   ParticleIDs (uint64), Masses in every group when masses differ within
+///   one (else MassTable[K]), every other allocated attribute,
+///   AngularVelocity for spinning spheres;
 /// - /VTKHDF: an UnstructuredGrid of VTK_VERTEX cells whose Points and
-///   PointData are hard links to the PartType1 datasets (no copy).
+///   PointData are hard links to the datasets of the one group, or HDF5
+///   virtual datasets concatenating the groups in PartType order (with
+///   PointData/PartType), so nothing is copied.
 /// Throws OutputError naming the file.
 void write_snapshot_hdf5(const System& sys, const std::string& path, const Units& units = {});
 

@@ -67,7 +67,7 @@ struct DiskGalaxyDesc {
   Vec3 velocity{};
   Vec3 spin{0.0, 0.0, 1.0};  ///< disk angular momentum direction
   std::size_t particles() const { return static_cast<std::size_t>(disk_count + bulge.count + halo.count); }
-  /// The type of each particle (disk, bulge, halo) when it has several components.
+  /// The type of each particle (disk, bulge, halo) when it has a disk or a bulge.
   AttrSet attributes() const;
   void masses(const SceneDesc& s, std::vector<double>& out) const;
   void place(PlaceContext& c) const;
