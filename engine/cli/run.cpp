@@ -12,7 +12,6 @@
 #include <fstream>
 #include <memory>
 #include <new>
-#include <sstream>
 
 #include "commands.hpp"
 #include "partix/partix_scene.hpp"
@@ -164,13 +163,6 @@ std::unique_ptr<oneapi::tbb::global_control> limit_threads(SceneDesc& scene, boo
                                                        static_cast<std::size_t>(scene.system.threads));
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // A run, fresh or resumed: the step loop with its outputs, checkpoints and
 // signals. `resumed` says the folder already holds this run's outputs up to
 // the system's current step.
@@ -264,7 +256,9 @@ int execute(const RunOptions& o, const SceneDesc& scene, System& sys_ref, const 
 }
 
 int run_scene(const RunOptions& o) {
-  SceneDesc scene = load_scene(o.scene, o.sets);
+  // Read once: the text is parsed here and kept in checkpoints.
+  const std::string text = read_scene_file(o.scene);
+  SceneDesc scene = parse_scene(text, o.scene, o.sets);
   apply_cli_overrides(o, scene);
   const auto limit = limit_threads(scene, o.quiet);
   std::unique_ptr<System> sys = build_system(scene);
@@ -282,7 +276,7 @@ int run_scene(const RunOptions& o) {
   // --dt are overrides too.
   // Absolute: a resume from another folder still resolves the scene's files.
   CheckpointRun run{.scene_path = std::filesystem::absolute(o.scene).string(),
-                    .scene_text = read_text(o.scene),
+                    .scene_text = text,
                     .sets = o.sets,
                     .steps = scene.steps,
                     .checkpoint_every = o.checkpoint_every};

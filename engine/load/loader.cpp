@@ -257,9 +257,7 @@ SceneDesc parse_scene(std::string_view text, const std::string& source, std::spa
   return read_document(doc, source);
 }
 
-namespace {
-
-std::string read_scene_text(const std::string& path) {
+std::string read_scene_file(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw SceneError(path + ": is a directory, not a scene file");
   // A device or a pipe (/dev/zero) has no size to bound: scene files only.
@@ -277,16 +275,14 @@ std::string read_scene_text(const std::string& path) {
   return text.str();
 }
 
-}  // namespace
-
 SceneDesc load_scene(const std::string& path, std::span<const std::string> overrides) {
-  return parse_scene(read_scene_text(path), path, overrides);
+  return parse_scene(read_scene_file(path), path, overrides);
 }
 
 std::vector<std::string> scene_file_errors(const std::string& path, std::span<const std::string> overrides) {
   register_scene_plugins();
   try {
-    const std::string text = read_scene_text(path);
+    const std::string text = read_scene_file(path);
     toml::table doc = parse_text(text, path);
     for (const std::string& o : overrides) detail::apply_override(doc, o);
     detail::ErrorSink sink;

@@ -19,6 +19,10 @@ namespace partix {
 /// the file reads cleanly (building the system can still fail).
 std::vector<std::string> scene_file_errors(const std::string& path, std::span<const std::string> overrides = {});
 
+/// A scene file's text, refused as load_scene() refuses it (a directory, a
+/// device, over 16 MiB, unreadable). Throws SceneError.
+std::string read_scene_file(const std::string& path);
+
 SceneDesc load_scene(const std::string& path, std::span<const std::string> overrides = {});
 /// Same for text in memory; `source` names it in messages.
 SceneDesc parse_scene(std::string_view text, const std::string& source, std::span<const std::string> overrides = {});
