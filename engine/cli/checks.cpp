@@ -49,7 +49,7 @@ void check_start(const std::string& path, const SceneDesc& scene, const System& 
   if (scene.bodies.empty() && scene.generators.empty() && scene.emitters.empty())
     throw SceneError(path + ": the scene has no particles (no [[bodies]], [[generators]] or [[emitters]])");
   const double end = scene.system.dt * static_cast<double>(scene.steps);
-  if (!std::isfinite(end))
+  if (!scene.t_end && !std::isfinite(end))
     throw SceneError("simulation.dt = " + format_number(scene.system.dt) + " for " + std::to_string(scene.steps) +
                      " steps: the end time overflows");
   const Diagnostics d = sys.diagnostics();

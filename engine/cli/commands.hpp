@@ -22,6 +22,7 @@ struct RunOptions {
   std::string scene;
   std::vector<std::string> sets;
   std::optional<std::int64_t> steps;
+  std::optional<double> t_end;  ///< replaces the scene's steps or t_end (as --steps does)
   std::optional<double> dt;
   std::optional<int> threads;
   std::string out;

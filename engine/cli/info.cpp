@@ -30,7 +30,10 @@ int info(const std::string& path, const std::vector<std::string>& sets) {
     std::printf("particles   %zu at start, %zu emitter(s)\n", st.size(), sys->emitter_count());
     std::printf("integrator  %s: %s\n", std::string(sys->integrator().name()).c_str(),
                 std::string(sys->integrator().doc()).c_str());
-    std::printf("step        dt = %g, %lld steps\n", scene.system.dt, static_cast<long long>(scene.steps));
+    if (scene.t_end)
+      std::printf("step        dt = %g, to t_end = %g\n", scene.system.dt, *scene.t_end);
+    else
+      std::printf("step        dt = %g, %lld steps\n", scene.system.dt, static_cast<long long>(scene.steps));
     std::printf("kernels     %s\n", sys->kernels().empty() ? "none" : "");
     for (const auto& k : sys->kernels()) std::printf("  %s\n", k->describe().c_str());
     std::printf("colliders   %zu\n", sys->colliders().size());

@@ -45,10 +45,11 @@ int main_checked(int argc, char** argv) {
   app.require_subcommand(1);
 
   RunOptions ro;
-  std::string steps, dt, threads;
+  std::string steps, t_end, dt, threads;
   CLI::App* run = app.add_subcommand("run", "run a scene");
   run->add_option("scene", ro.scene, "scene file (TOML)")->required();
-  run->add_option("--steps", steps, "number of steps, 0..1e12 (overrides simulation.steps)");
+  run->add_option("--steps", steps, "number of steps, 0..1e12 (overrides simulation.steps and t_end)");
+  run->add_option("--t-end", t_end, "time to run to, > 0 (overrides simulation.steps and t_end)");
   run->add_option("--dt", dt, "time step, > 0 (overrides simulation.dt)");
   run->add_option("--threads", threads, "worker threads, 0..4096 (0: all cores)");
   run->add_option("--out", ro.out, "output folder (default: output.dir, else out/<name>)");
@@ -61,10 +62,11 @@ int main_checked(int argc, char** argv) {
 
   RunOptions resume_o;
   resume_o.resume = true;
-  std::string resume_steps, resume_threads, resume_every;
+  std::string resume_steps, resume_t_end, resume_threads, resume_every;
   CLI::App* resume = app.add_subcommand("resume", "continue a run from its folder's checkpoint");
   resume->add_option("dir", resume_o.scene, "the run's output folder (holds checkpoint.h5)")->required();
-  resume->add_option("--steps", resume_steps, "run up to this step (default: the run's own steps)");
+  resume->add_option("--steps", resume_steps, "run up to this step (default: the run's own steps or t_end)");
+  resume->add_option("--t-end", resume_t_end, "run up to this time (default: the run's own steps or t_end)");
   resume->add_option("--threads", resume_threads, "worker threads, 0..4096 (0: all cores)");
   resume->add_option("--checkpoint-every", resume_every, "steps between checkpoints, 0..1e12");
   resume->add_flag("--profile", resume_o.profile, "print time per phase and kernel, write DIR/profile.csv");
@@ -113,6 +115,8 @@ int main_checked(int argc, char** argv) {
   if (run->parsed()) {
     try {
       if (!steps.empty()) ro.steps = parse_integer("--steps", steps, 0, 1'000'000'000'000);
+      if (!t_end.empty()) ro.t_end = parse_positive("--t-end", t_end);
+      if (ro.steps && ro.t_end) throw BadOption{"give --steps or --t-end, not both"};
       if (!dt.empty()) ro.dt = parse_positive("--dt", dt);
       if (!threads.empty()) ro.threads = static_cast<int>(parse_integer("--threads", threads, 0, 4096));
       if (!checkpoint_every.empty())
@@ -126,6 +130,8 @@ int main_checked(int argc, char** argv) {
   if (resume->parsed()) {
     try {
       if (!resume_steps.empty()) resume_o.steps = parse_integer("--steps", resume_steps, 0, 1'000'000'000'000);
+      if (!resume_t_end.empty()) resume_o.t_end = parse_positive("--t-end", resume_t_end);
+      if (resume_o.steps && resume_o.t_end) throw BadOption{"give --steps or --t-end, not both"};
       if (!resume_threads.empty())
         resume_o.threads = static_cast<int>(parse_integer("--threads", resume_threads, 0, 4096));
       if (!resume_every.empty()) {

@@ -4,12 +4,14 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <new>
 
@@ -35,6 +37,11 @@ void apply_cli_overrides(const RunOptions& o, SceneDesc& s) {
   if (o.steps) {
     if (*o.steps < 0) throw SceneError("--steps: expected an integer >= 0, got " + std::to_string(*o.steps));
     s.steps = *o.steps;
+    s.t_end.reset();
+  }
+  if (o.t_end) {
+    if (!(*o.t_end > 0.0) || !std::isfinite(*o.t_end)) throw SceneError("--t-end: expected a number > 0");
+    s.t_end = *o.t_end;
   }
   if (o.dt) {
     if (!(*o.dt > 0.0) || !std::isfinite(*o.dt)) throw SceneError("--dt: expected a number > 0");
@@ -163,6 +170,21 @@ std::unique_ptr<oneapi::tbb::global_control> limit_threads(SceneDesc& scene, boo
                                                        static_cast<std::size_t>(scene.system.threads));
 }
 
+// The first output time (output.times, output.interval) after t; infinity
+// when none is left. Interval times are k * interval, computed, never
+// accumulated, so a resumed run finds the same ones.
+double next_output_time(const OutputDesc& o, double t) {
+  double next = std::numeric_limits<double>::infinity();
+  const auto later = std::upper_bound(o.times.begin(), o.times.end(), t);
+  if (later != o.times.end()) next = *later;
+  if (o.interval > 0.0) {
+    double k = std::floor(t / o.interval) + 1.0;
+    while (k * o.interval <= t) k += 1.0;
+    next = std::min(next, k * o.interval);
+  }
+  return next;
+}
+
 // A run, fresh or resumed: the step loop with its outputs, checkpoints and
 // signals. `resumed` says the folder already holds this run's outputs up to
 // the system's current step.
@@ -176,6 +198,10 @@ int execute(const RunOptions& o, const SceneDesc& scene, System& sys_ref, const 
   const std::int64_t diag_every = scene.output.diagnostics_every, snap_every = scene.output.snapshot_every;
   const std::int64_t frame_every = scene.output.frames_every, ckpt_every = o.checkpoint_every;
   const std::int64_t total = scene.steps;
+  const double t_end = scene.t_end.value_or(std::numeric_limits<double>::infinity());
+  // The time the step in progress lands on, and whether it is an output time.
+  double landing = std::numeric_limits<double>::infinity();
+  bool landing_is_output = false;
   std::int64_t last_snapshot = resumed ? sys->step_index() : -1, last_row = resumed ? sys->step_index() : -1;
   FrameRenderer frames(scene, run.frames_extent);
   auto snapshot = [&](System& s) {
@@ -189,13 +215,14 @@ int execute(const RunOptions& o, const SceneDesc& scene, System& sys_ref, const 
   };
   sys->add_observer([&](System& s) {
     const std::int64_t k = s.step_index();
-    if (diag && (k % diag_every == 0 || k == total)) {
+    const bool at_time = landing_is_output && s.time() == landing;
+    if (diag && (k % diag_every == 0 || (!scene.t_end && k == total) || at_time)) {
       const Diagnostics d = s.diagnostics();
       check_diagnostics(s, d);
       diag->write(d);
       last_row = k;
     }
-    if ((snap_every > 0 && k % snap_every == 0) || k == 0) snapshot(s);
+    if ((snap_every > 0 && k % snap_every == 0) || k == 0 || at_time) snapshot(s);
     if (frame_every > 0 && k % frame_every == 0) frames.draw(s, frame_path(dir, k));
     if (ckpt_every > 0 && k % ckpt_every == 0 && k > 0) save(s);
   });
@@ -207,9 +234,14 @@ int execute(const RunOptions& o, const SceneDesc& scene, System& sys_ref, const 
 
   const std::int64_t first = sys->step_index();
   Progress progress(total - first, o.quiet);
+  if (scene.t_end) progress.set_time_goal(sys->time(), t_end);
+  auto more = [&] { return scene.t_end ? sys->time() < t_end : sys->step_index() < total; };
   try {
-    while (sys->step_index() < total && g_signal.load(std::memory_order_relaxed) == 0) {
-      sys->step();
+    while (more() && g_signal.load(std::memory_order_relaxed) == 0) {
+      const double out = next_output_time(scene.output, sys->time());
+      landing = std::min(out, t_end);
+      landing_is_output = out <= t_end;
+      sys->step_until(landing);
       progress.update(sys->step_index() - first, sys->time(), sys->store().size());
     }
   } catch (const std::bad_alloc&) {
@@ -279,6 +311,7 @@ int run_scene(const RunOptions& o) {
                     .scene_text = text,
                     .sets = o.sets,
                     .steps = scene.steps,
+                    .t_end = scene.t_end.value_or(0.0),
                     .checkpoint_every = o.checkpoint_every};
   if (o.dt) run.sets.push_back("simulation.dt=" + format_number(*o.dt));
   return execute(o, scene, *sys, dir, false, run);
@@ -298,15 +331,24 @@ int resume_run(const RunOptions& o) {
   CheckpointRun run = read_checkpoint_run(checkpoint);
   SceneDesc scene = parse_scene(run.scene_text, run.scene_path, run.sets);
   scene.steps = o.steps ? *o.steps : run.steps;
+  scene.t_end.reset();
+  if (o.t_end)
+    scene.t_end = *o.t_end;
+  else if (!o.steps && run.t_end > 0.0)
+    scene.t_end = run.t_end;
   if (o.threads) scene.system.threads = *o.threads;
   const auto limit = limit_threads(scene, o.quiet);
   std::unique_ptr<System> sys = build_system(scene);
   read_checkpoint(*sys, checkpoint);
   const std::int64_t at = sys->step_index();
-  if (scene.steps <= at)
+  if (scene.t_end && *scene.t_end <= sys->time())
+    throw SceneError(dir + ": the checkpoint is at t = " + format_number(sys->time()) + ", at or past t_end " +
+                     format_number(*scene.t_end) + " (give a larger --t-end to go on)");
+  if (!scene.t_end && scene.steps <= at)
     throw SceneError(dir + ": the checkpoint is at step " + std::to_string(at) + ", at or past --steps " +
                      std::to_string(scene.steps) + " (give a larger --steps to go on)");
   run.steps = scene.steps;
+  run.t_end = scene.t_end.value_or(0.0);
   RunOptions ro = o;
   if (o.checkpoint_every_given)
     run.checkpoint_every = o.checkpoint_every;

@@ -15,7 +15,9 @@
 namespace partix {
 namespace {
 
-constexpr std::int32_t kFormat = 2;  // 2: the type attribute
+constexpr std::int32_t kFormat = 3;  // 2: the type attribute; 3: the run's t_end
+// Read as well: format 2 differs only by the missing t_end (a run by steps).
+bool readable_format(std::int32_t f) { return f == 2 || f == kFormat; }
 
 hid_t file_type(AttrType t) {
   return t == AttrType::F64 ? H5T_IEEE_F64LE : t == AttrType::U64 ? H5T_STD_U64LE : H5T_STD_U8LE;
@@ -88,6 +90,7 @@ void write_run(const h5::Writer& w, hid_t file, const System& sys, const Checkpo
   attr_i64(w, g.get(), "steps", run.steps);
   attr_i64(w, g.get(), "checkpoint_every", run.checkpoint_every);
   w.attr_f64(g.get(), "frames_extent", run.frames_extent);
+  w.attr_f64(g.get(), "t_end", run.t_end);
 }
 
 // Reading.
@@ -174,7 +177,7 @@ CheckpointRun read_checkpoint_run(const std::string& path) {
   const In in{path};
   h5::Id f = open(path);
   h5::Id g = in.group(f.get(), "Run");
-  if (in.scalar<std::int32_t>(g.get(), "format", H5T_NATIVE_INT32) != kFormat)
+  if (!readable_format(in.scalar<std::int32_t>(g.get(), "format", H5T_NATIVE_INT32)))
     in.fail("written by another version of partix (format " +
             std::to_string(in.scalar<std::int32_t>(g.get(), "format", H5T_NATIVE_INT32)) + ")");
   CheckpointRun run;
@@ -191,6 +194,7 @@ CheckpointRun read_checkpoint_run(const std::string& path) {
   run.steps = in.scalar<std::int64_t>(g.get(), "steps", H5T_NATIVE_INT64);
   run.checkpoint_every = in.scalar<std::int64_t>(g.get(), "checkpoint_every", H5T_NATIVE_INT64);
   run.frames_extent = in.scalar<double>(g.get(), "frames_extent", H5T_NATIVE_DOUBLE);
+  if (H5Aexists(g.get(), "t_end") > 0) run.t_end = in.scalar<double>(g.get(), "t_end", H5T_NATIVE_DOUBLE);
   return run;
 }
 
@@ -199,7 +203,7 @@ void read_checkpoint(System& sys, const std::string& path) {
   h5::Id f = open(path);
   {
     h5::Id run = in.group(f.get(), "Run");
-    if (in.scalar<std::int32_t>(run.get(), "format", H5T_NATIVE_INT32) != kFormat)
+    if (!readable_format(in.scalar<std::int32_t>(run.get(), "format", H5T_NATIVE_INT32)))
       in.fail("written by another version of partix");
     const std::string integrator = in.text(run.get(), "integrator");
     if (integrator != sys.integrator().name())

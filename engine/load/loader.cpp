@@ -71,6 +71,8 @@ void read_neighbor_keys(Keys& r, SceneDesc& s) {
 void read_simulation(Keys& r, SceneDesc& s) {
   s.system.dt = r.number("dt", s.system.dt, kPositive);
   s.steps = r.integer("steps", s.steps, 0, INT64_MAX);
+  s.t_end = r.maybe_number("t_end", kPositive);
+  if (s.t_end && r.has("steps")) r.fail("t_end", "give simulation.steps or simulation.t_end, not both");
   s.system.integrator = r.choice("integrator", s.system.integrator, registry().integrators.names());
   s.system.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, INT64_MAX));
   s.system.threads = static_cast<int>(r.integer("threads", 0, 0, 4096));
@@ -102,6 +104,12 @@ void read_output(Keys& r, SceneDesc& s) {
     s.output.frames_height = static_cast<int>((*v)[1]);
   }
   s.output.frames_extent = r.number("frames_extent", s.output.frames_extent, kNonNegative);
+  if (auto t = r.maybe_numbers("times", kPositive)) {
+    for (std::size_t i = 1; i < t->size(); ++i)
+      if (!((*t)[i] > (*t)[i - 1])) r.fail("times", "expected increasing times");
+    s.output.times = std::move(*t);
+  }
+  s.output.interval = r.number("interval", s.output.interval, kNonNegative);
   r.finish();
 }
 

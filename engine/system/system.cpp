@@ -1,5 +1,6 @@
 #include "partix/system.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -7,6 +8,7 @@
 
 #include "partix/core/error.hpp"
 #include "partix/core/parallel.hpp"
+#include "partix/plugin/keys.hpp"
 #include "partix/spatial/neighbors.hpp"
 #include "partix/spatial/octree.hpp"
 
@@ -144,15 +146,24 @@ void System::roll_back(const SavePoint& p) {
   if (neighbors_) neighbors_->update(positions(), true);
 }
 
-void System::step() {
+void System::step() { step_until(std::numeric_limits<double>::infinity()); }
+
+void System::step_until(double t_limit) {
+  const double t = time();
+  if (!(t_limit > t))
+    throw std::invalid_argument("step_until: the limit t = " + format_number(t_limit) +
+                                " is not after the current time " + format_number(t));
+  // A sliver of a step left before the limit would cost a whole step for
+  // nothing (and lose digits): the step stretches by up to 1e-6 instead.
+  const double h = t_limit - t <= desc_.dt * (1.0 + 1e-6) ? t_limit - t : desc_.dt;
   in_arena([&] {
     {
       ScopedTimer whole(profile_, "step");
       const SavePoint before = save_point();
       try {
-        emit();
+        emit(h);
         rebuild();
-        integrate();
+        integrate(h, t_limit);
       } catch (...) {
         roll_back(before);
         throw;
@@ -170,10 +181,10 @@ void System::observe_now() {
   });
 }
 
-void System::emit() {
+void System::emit(double h) {
   ScopedTimer t(profile_, "emit");
   for (Emitter& e : emitters_) {
-    const std::size_t made = e.emit(store_, time(), desc_.dt);
+    const std::size_t made = e.emit(store_, time(), h);
     emitted_ += made;
     if (made) a_valid_ = false;
   }
@@ -195,7 +206,7 @@ void System::rebuild() {
   neighbors_->update(positions(), reorder);
 }
 
-void System::integrate() {
+void System::integrate(double h, double t_limit) {
   ScopedTimer t(profile_, "integrate");
   double* x0 = store_.vec(Attr::Position);
   double* v0 = store_.vec(Attr::Velocity);
@@ -203,8 +214,9 @@ void System::integrate() {
   double* v = desc_.rollback ? store_.back(Attr::Velocity) : v0;
   PhaseSpace s{x0, v0, x, v, store_.vec(Attr::Acceleration), store_.state_len()};
   const bool a_was_valid = a_valid_;
+  const double t0 = time();
   a_valid_ = false;  // the block is overwritten from here on
-  const StepResult r = integrator_->step(s, a_was_valid, *this, time(), desc_.dt);
+  const StepResult r = integrator_->step(s, a_was_valid, *this, time(), h);
   check_finite(x, v);
   if (desc_.rollback) {
     store_.swap_back(Attr::Position);
@@ -226,7 +238,15 @@ void System::integrate() {
   time_comp_ += std::abs(time_) >= std::abs(r.dt_taken) ? (time_ - sum) + r.dt_taken : (r.dt_taken - sum) + time_;
   time_ = sum;
   last_dt_ = r.dt_taken;
-  desc_.dt = r.dt_next;
+  if (h == t_limit - t0 && r.dt_taken == h) {
+    // Landed: exactly on the limit, and the shortened step does not become
+    // the step size (a fixed-step method proposes what it was given).
+    time_ = t_limit;
+    time_comp_ = 0.0;
+    desc_.dt = std::max(r.dt_next, desc_.dt);
+  } else {
+    desc_.dt = r.dt_next;
+  }
 }
 
 void System::collide() {

@@ -107,6 +107,13 @@ class System final : public Derivatives {
   /// step leaves the state as the failure found it (the message says so).
   /// Exceptions of observers (outputs) pass through after the commit.
   void step();
+  /// The same, ending at t_limit at the latest: a step that would pass it,
+  /// or stop short of it by less than a millionth of a step, is shortened
+  /// (or stretched) to land on it exactly, so time() == t_limit afterwards;
+  /// the next step goes on with the step size from before. Any integrator,
+  /// fixed or adaptive (an adaptive method may take less and land later).
+  /// Throws std::invalid_argument when t_limit is not after time().
+  void step_until(double t_limit);
   /// Runs the observers on the current state (the initial state, typically).
   void observe_now();
   /// Makes the acceleration attribute match the current state (snapshots).
@@ -172,9 +179,9 @@ class System final : public Derivatives {
   void build_octree(const double* x) const;
   ForceState state_for(std::size_t kernel, const double* x, const double* v, double t) const;
   void evaluate(const double* x, const double* v, double t, double* a, bool split);
-  void emit();
+  void emit(double h);
   void rebuild();
-  void integrate();
+  void integrate(double h, double t_limit);
   void collide();
   void cull();
   void observe();

@@ -12,12 +12,13 @@ namespace partix {
 
 /// What resumes a run besides the system's state: the scene as it was run
 /// (its text and path, so relative paths resolve, and the --set overrides),
-/// the step the run was asked to reach, and the frames' field of view.
+/// the step or time the run was asked to reach, and the frames' field of view.
 struct CheckpointRun {
   std::string scene_path{};
   std::string scene_text{};
   std::vector<std::string> sets{};
   std::int64_t steps = 0;
+  double t_end = 0.0;                 ///< the time the run was asked to reach; 0: it runs to `steps`
   std::int64_t checkpoint_every = 0;  ///< the run's cadence, kept by a resume
   double frames_extent = 0.0;
 };

@@ -40,12 +40,17 @@ struct OutputDesc {
   int frames_width = 1024;
   int frames_height = 1024;
   double frames_extent = 0.0;  ///< half-width of the view (0: from the first frame's particles)
+  /// Times at which a snapshot and a diagnostics row are written, besides
+  /// the step cadences: steps land on each exactly (System::step_until).
+  std::vector<double> times{};  ///< increasing, > 0
+  double interval = 0.0;        ///< ... and every interval in time (0: none)
 };
 
 struct SceneDesc {
   std::string name = "scene";
-  SystemDesc system;  ///< dt, integrator, seed, uniform mass, cull, threads
-  std::int64_t steps = 1000;
+  SystemDesc system;              ///< dt, integrator, seed, uniform mass, cull, threads
+  std::int64_t steps = 1000;      ///< steps to run (accepted steps, for adaptive methods) ...
+  std::optional<double> t_end{};  ///< ... or, when set, the time to run to (the last step lands on it)
   OutputDesc output;
   Units units{};                   ///< what the code units are in CGS (snapshots' /Parameters)
   std::optional<double> radius{};  ///< uniform particle radius: allocates radii
