@@ -33,6 +33,7 @@ add_executable(partix_tests
   test_outputs.cpp
   test_checkpoint.cpp
   test_time_control.cpp
+  test_stability_advisor.cpp
 )
 target_link_libraries(partix_tests PRIVATE partix_scene GTest::gtest_main partix_flags)
 # test_simd compares the back ends of engine/core/simd.hpp through the

@@ -2,6 +2,7 @@
 
 #include "commands.hpp"
 #include "partix/partix_scene.hpp"
+#include "partix/system/stability.hpp"
 
 namespace partix::cli {
 namespace {
@@ -34,6 +35,8 @@ int info(const std::string& path, const std::vector<std::string>& sets) {
       std::printf("step        dt = %g, to t_end = %g\n", scene.system.dt, *scene.t_end);
     else
       std::printf("step        dt = %g, %lld steps\n", scene.system.dt, static_cast<long long>(scene.steps));
+    const StabilityAdvice advice = advise_stability(*sys);
+    for (const std::string& line : advice.describe(scene.system.dt)) std::printf("stability   %s\n", line.c_str());
     std::printf("kernels     %s\n", sys->kernels().empty() ? "none" : "");
     for (const auto& k : sys->kernels()) std::printf("  %s\n", k->describe().c_str());
     std::printf("colliders   %zu\n", sys->colliders().size());

@@ -17,6 +17,7 @@
 
 #include "commands.hpp"
 #include "partix/partix_scene.hpp"
+#include "partix/system/stability.hpp"
 #include "progress.hpp"
 #include "render_frame.hpp"
 #include "run_folder.hpp"
@@ -254,7 +255,16 @@ int execute(const RunOptions& o, const SceneDesc& scene, System& sys_ref, const 
   } catch (const NonFiniteError& e) {
     progress.finish(sys->step_index() - first, sys->time(), sys->store().size());
     std::fprintf(stderr, "error: %s (dt = %g, integrator %s); outputs up to the last good step are kept in %s\n",
-                 e.what(), scene.system.dt, scene.system.integrator.c_str(), dir.c_str());
+                 e.what(), sys->dt(), scene.system.integrator.c_str(), dir.c_str());
+    // What the advisor says of the last good state: most blow-ups are a
+    // step past the method's stability limit.
+    try {
+      const StabilityAdvice advice = advise_stability(*sys);
+      for (const std::string& line : advice.describe(sys->dt()))
+        std::fprintf(stderr, "  stability: %s\n", line.c_str());
+    } catch (const std::exception&) {
+      // The advice is a courtesy: the error above stands on its own.
+    }
     return kExitNonFinite;
   } catch (const SolverError& e) {
     progress.finish(sys->step_index() - first, sys->time(), sys->store().size());

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
 
 #include "granular_contact.hpp"
@@ -460,6 +461,22 @@ void Granular::measures(const ForceState& s, std::vector<std::pair<std::string, 
     out.emplace_back(name + "_force", sum[2 + k]);
     if (area > 0.0) out.emplace_back(name + "_pressure", sum[2 + k] / area);
   }
+}
+
+namespace {
+std::string short_number(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+}  // namespace
+
+std::optional<FrequencyHint> Granular::frequency_hint(const ForceState& s) const {
+  const double tc = contact_time(s.store);
+  if (!std::isfinite(tc)) return std::nullopt;
+  return FrequencyHint{.omega = std::numbers::pi / tc,
+                       .what = "the shortest granular contact, t_c = " + short_number(tc),
+                       .bounds_stability = true};
 }
 
 double Granular::contact_time(const ParticleStore& store) const {

@@ -1,9 +1,34 @@
 // Self-gravity as a plug-in: the scene keys, and the solver they choose.
 #include "partix/forces/gravity.hpp"
 
+#include <cmath>
+#include <limits>
+
 #include "partix/plugin/registry.hpp"
 
 namespace partix {
+
+FrequencyHint softened_pair_frequency(const ForceState& s, double G, double softening) {
+  double m = 0.0;
+  for (std::size_t i = 0; i < s.n(); ++i) m = std::max(m, s.mass(i));
+  FrequencyHint h;
+  h.bounds_stability = false;
+  if (!(softening > 0.0)) {
+    h.omega = std::numeric_limits<double>::infinity();
+    h.what = "close encounters at zero softening (no step resolves a pair closer than |v| dt)";
+  } else {
+    h.omega = std::sqrt(2.0 * G * m / (softening * softening * softening));
+    h.what = "two bodies of mass " + format_number(m) + " inside the softening length " + format_number(softening);
+  }
+  return h;
+}
+
+std::optional<FrequencyHint> DirectGravity::frequency_hint(const ForceState& s) const {
+  return softened_pair_frequency(s, d_.G, d_.softening);
+}
+std::optional<FrequencyHint> BarnesHutGravity::frequency_hint(const ForceState& s) const {
+  return softened_pair_frequency(s, d_.G, d_.softening);
+}
 
 std::unique_ptr<ForceKernel> make_gravity(const GravityDesc& d) {
   if (d.solver == GravitySolver::Direct) return std::make_unique<DirectGravity>(d);

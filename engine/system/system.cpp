@@ -449,6 +449,16 @@ void System::jacobian_product(const double* x, const double* v, double t, const 
   filter_constrained(out);
 }
 
+std::vector<FrequencyHint> System::frequency_hints() const {
+  std::vector<FrequencyHint> out;
+  for (std::size_t k = 0; k < kernels_.size(); ++k) {
+    ForceState s = state_for(k, store_.vec(Attr::Position), store_.vec(Attr::Velocity), time());
+    s.potential = nullptr;
+    if (auto h = kernels_[k]->frequency_hint(s)) out.push_back(std::move(*h));
+  }
+  return out;
+}
+
 std::string_view System::missing_jacobian() const {
   for (const auto& k : kernels_)
     if (!k->has_jacobian()) return k->name();

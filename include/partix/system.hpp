@@ -161,6 +161,9 @@ class System final : public Derivatives {
   const Neighbors* neighbors() const { return neighbors_.get(); }
   /// The Barnes-Hut octree of the last evaluation; null when no kernel asks.
   const Octree* octree() const { return octree_.get(); }
+  /// Each kernel's FrequencyHint at the current state (the stability
+  /// advisor's sources besides the Jacobian).
+  std::vector<FrequencyHint> frequency_hints() const;
   /// Set-up remarks a front end should show (a coarse time step, ...).
   void add_warning(std::string w) { warnings_.push_back(std::move(w)); }
   const std::vector<std::string>& warnings() const { return warnings_; }

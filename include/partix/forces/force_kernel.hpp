@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -86,6 +87,17 @@ struct ForceState {
   double mass(std::size_t i) const { return store.mass(i); }
 };
 
+/// What a kernel without a Jacobian knows of its fastest motion, for the
+/// stability advisor (`partix info`): an angular frequency and what sets it.
+struct FrequencyHint {
+  double omega = 0.0;  ///< rad/time; infinity: unbounded (gravity at zero softening)
+  std::string what;    ///< "contact of two grains of radius 2 mm", ...
+  /// True when a step past the method's limit at omega blows the run up
+  /// (a contact spring); false when it only leaves the motion unresolved
+  /// (two bodies passing inside the softening length).
+  bool bounds_stability = true;
+};
+
 class ForceKernel {
  public:
   virtual ~ForceKernel() = default;
@@ -131,6 +143,9 @@ class ForceKernel {
   /// Takes back save_state()'s bytes, for the same particles in the same
   /// order. Throws std::invalid_argument for bytes it cannot read.
   virtual void restore_state(std::span<const std::uint8_t> /*bytes*/) {}
+  /// The fastest motion this kernel can drive, for kernels whose Jacobian
+  /// does not tell (the advisor measures those that have one); none: no hint.
+  virtual std::optional<FrequencyHint> frequency_hint(const ForceState& /*s*/) const { return std::nullopt; }
   /// Extra named diagnostics of the state (columns of diagnostics.csv).
   virtual void measures(const ForceState& /*s*/, std::vector<std::pair<std::string, double>>& /*out*/) const {}
 };

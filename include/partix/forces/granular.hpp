@@ -103,6 +103,8 @@ class Granular final : public ForceKernel {
   std::vector<std::uint8_t> save_state() const override;
   void restore_state(std::span<const std::uint8_t> bytes) override;
   void measures(const ForceState& s, std::vector<std::pair<std::string, double>>& out) const override;
+  /// pi / the shortest contact time: a contact is half a period of its spring.
+  std::optional<FrequencyHint> frequency_hint(const ForceState& s) const override;
 
   /// The contact history: for particle index i, the pairs it owns (it has
   /// the lower id of the pair; walls are owned by the particle).

@@ -49,6 +49,7 @@ class DirectGravity final : public ForceKernel {
   double potential(const ForceState& s) const override;
   /// Potential per unit mass at each particle (phi_i), for tests.
   void potentials(const ForceState& s, double* phi) const;
+  std::optional<FrequencyHint> frequency_hint(const ForceState& s) const override;
   const GravityDesc& desc() const { return d_; }
 
  private:
@@ -75,6 +76,7 @@ class BarnesHutGravity final : public ForceKernel {
   double potential(const ForceState& s) const override;
   /// Potential per unit mass at each particle (phi_i), for tests.
   void potentials(const ForceState& s, double* phi) const;
+  std::optional<FrequencyHint> frequency_hint(const ForceState& s) const override;
   const GravityDesc& desc() const { return d_; }
   const GravityStats& stats() const { return stats_; }
 
@@ -83,6 +85,12 @@ class BarnesHutGravity final : public ForceKernel {
   GravityDesc d_;
   mutable GravityStats stats_;
 };
+
+/// Two bodies of the largest mass inside the softening length oscillate at
+/// sqrt(2 G m / eps^3) (the curvature of the Plummer potential at its
+/// centre); unbounded at zero softening. Not a stability bound of the run:
+/// a step past it leaves such close pairs unresolved.
+FrequencyHint softened_pair_frequency(const ForceState& s, double G, double softening);
 
 /// The kernel of d.solver (what GravityDesc::build makes).
 std::unique_ptr<ForceKernel> make_gravity(const GravityDesc& d);
