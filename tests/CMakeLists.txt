@@ -34,6 +34,7 @@ add_executable(partix_tests
   test_checkpoint.cpp
   test_time_control.cpp
   test_stability_advisor.cpp
+  test_tolerances.cpp
 )
 target_link_libraries(partix_tests PRIVATE partix_scene GTest::gtest_main partix_flags)
 # test_simd compares the back ends of engine/core/simd.hpp through the

@@ -146,8 +146,7 @@ double EmbeddedRk::attempt(const PhaseSpace& s, Derivatives& d, double t, double
       seg(ev, b, m) += (h * tab_.e[j]) * seg(A[j], b, m);
     }
   });
-  return std::max(detail::scaled_error(ex, s.x0, X, s.len, desc_),
-                  detail::scaled_error(ev, s.v0, V[S - 1], s.len, desc_));
+  return ctl_->error(ex, s.x0, X, ev, s.v0, V[S - 1], s.len);
 }
 
 StepResult EmbeddedRk::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) {
@@ -155,6 +154,7 @@ StepResult EmbeddedRk::step(PhaseSpace& s, bool a_valid, Derivatives& d, double 
   const int S = tab_.stages;
   const int nbuf = 2 * (S - 1) + 3;
   double h = ctl_->limit(dt);
+  ctl_->tolerances().fix(s.x0, s.v0, s.a, s.len, h);
   for (int rejections = 0;; ++rejections) {
     const double err = attempt(s, d, t, h);
     if (err <= 1.0) {
@@ -211,6 +211,7 @@ StepResult StepDoubling::step(PhaseSpace& s, bool a_valid, Derivatives& d, doubl
   // the two-half-step solution y2 (Richardson).
   const double scale = 1.0 / (std::ldexp(1.0, base_->order()) - 1.0);
   double h = ctl_->limit(dt);
+  ctl_->tolerances().fix(x0, v0, a0, s.len, h);
   for (int rejections = 0;; ++rejections) {
     for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
       seg(xb, b, m) = seg(x0, b, m);
@@ -227,8 +228,7 @@ StepResult StepDoubling::step(PhaseSpace& s, bool a_valid, Derivatives& d, doubl
       seg(ex, b, m) = scale * (seg(s.x, b, m) - seg(xb, b, m));
       seg(ev, b, m) = scale * (seg(s.v, b, m) - seg(vb, b, m));
     });
-    const double err =
-        std::max(detail::scaled_error(ex, x0, s.x, s.len, desc_), detail::scaled_error(ev, v0, s.v, s.len, desc_));
+    const double err = ctl_->error(ex, x0, s.x, ev, v0, s.v, s.len);
     if (err <= 1.0) {
       ++counters_.accepted;
       bool valid = r2.a_valid;

@@ -30,7 +30,7 @@ using detail::TomlKeys;
 
 void read_adaptive(Keys& r, AdaptiveDesc& d) {
   d.rtol = r.number("rtol", d.rtol, Range{0.0, 1.0, true, true});
-  d.atol = r.number("atol", d.atol, kNonNegative);
+  if (auto atol = r.maybe_number("atol", kNonNegative)) d.atol = *atol;
   d.controller =
       r.choice("controller", "pi", {"pi", "integral"}) == "pi" ? StepController::PI : StepController::Integral;
   d.safety = r.number("safety", d.safety, Range{0.0, 1.0, true, false});

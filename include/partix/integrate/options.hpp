@@ -4,6 +4,7 @@
 /// (`[simulation.adaptive]`, `[simulation.implicit]`). Plain data with the
 /// defaults a C++ host gets by leaving fields alone; other methods ignore
 /// them.
+#include <optional>
 #include <string>
 
 namespace partix {
@@ -12,7 +13,13 @@ enum class StepController { PI, Integral };
 
 struct AdaptiveDesc {
   double rtol = 1e-6;  ///< relative tolerance of the scaled error norm
-  double atol = 1e-9;  ///< absolute tolerance, in the state's units (length, length/time)
+  /// Absolute tolerance, in the state's units (length for positions,
+  /// length/time for velocities). Unset: scaled with the scene at the first
+  /// step, rtol * X for positions and rtol * V for velocities, X and V the
+  /// largest |x| and |v| component of the state then (V = sqrt(X max|a|)
+  /// for a scene at rest; see step_control.hpp), so a scene in AU and days
+  /// gets the accuracy it gets in units of 1.
+  std::optional<double> atol{};
   StepController controller = StepController::PI;
   double safety = 0.9;       ///< the new step aims at safety * the step that would just meet tolerance
   double factor_min = 0.2;   ///< the step shrinks by at most this factor at once
