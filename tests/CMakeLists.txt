@@ -35,6 +35,7 @@ add_executable(partix_tests
   test_time_control.cpp
   test_stability_advisor.cpp
   test_tolerances.cpp
+  test_accuracy_guard.cpp
 )
 target_link_libraries(partix_tests PRIVATE partix_scene GTest::gtest_main partix_flags)
 # test_simd compares the back ends of engine/core/simd.hpp through the

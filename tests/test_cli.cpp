@@ -35,10 +35,14 @@ TEST(Cli, BadSceneExitsNonZeroBeforeAnyOutput) {
 TEST(Cli, NonFiniteStateStopsWithStepIdAndAttribute) {
   // Forward Euler on a spring at a huge step: the amplitude grows by
   // sqrt(1 + (h w)^2) per step until it overflows; v = v + h a overflows
-  // first, while x = x + h v is still finite.
+  // first, while x = x + h v is still finite. The energy guard, which
+  // would stop it at the first diagnostics row, is off: this is the test
+  // of the last line of defence.
   const fs::path out = scratch("blowup");
   const Result r = run("run " + scene("oscillator") +
-                       " --set simulation.integrator=euler --dt 1e3 --steps 1000 --quiet --out " + out.string());
+                       " --set simulation.integrator=euler --set simulation.max_energy_error=0 --dt 1e3 --steps 1000 "
+                       "--quiet --out " +
+                       out.string());
   EXPECT_EQ(r.code, 3);
   EXPECT_HAS(r.output, "non-finite state at step");
   EXPECT_HAS(r.output, "particle id 1");

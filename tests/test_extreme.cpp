@@ -145,7 +145,8 @@ TEST(Extreme, ExplicitBlowUpInTheProgramKeepsOnlyFiniteOutput) {
   const fs::path out = fs::temp_directory_path() / ("partix_extreme_" + std::to_string(::getpid()));
   fs::remove_all(out);
   const std::string cmd = std::string(PARTIX_EXE) + " run " + PARTIX_SCENES +
-                          "/stiff_chain.toml --set simulation.integrator=euler --dt 0.01 --steps 5000 --quiet --out " +
+                          "/stiff_chain.toml --set simulation.integrator=euler --set simulation.max_energy_error=0 "
+                          "--dt 0.01 --steps 5000 --quiet --out " +
                           out.string() + " > " + out.string() + ".log 2>&1";
   const int status = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(status));

@@ -191,9 +191,17 @@ TEST(StabilityAdvisor, InfoAndTheBlowUpMessageCarryTheAdvice) {
   EXPECT_EQ(info.code, 0) << info.output;
   EXPECT_HAS(info.output, "stiffest mode w = 1979.6");
   EXPECT_HAS(info.output, "leapfrog is stable for dt < 0.0010103");
-  // dt = 0.05 is 49.5 times the limit: the run stops and says why.
-  const auto run = run_cli("run " + shipped_scene("stiff_chain") +
-                           " --set simulation.integrator=leapfrog --quiet --out " + test::scratch("advisor").string());
+  // dt = 0.05 is 49.5 times the limit: the run stops and says why, from
+  // the energy guard at the first diagnostics row...
+  const std::string cmd = "run " + shipped_scene("stiff_chain") +
+                          " --set simulation.integrator=leapfrog --quiet --overwrite --out " +
+                          test::scratch("advisor").string();
+  const auto guarded = run_cli(cmd);
+  EXPECT_EQ(guarded.code, 5) << guarded.output;
+  EXPECT_HAS(guarded.output, "exceeds simulation.max_energy_error");
+  EXPECT_HAS(guarded.output, "stability: leapfrog is stable for dt < 0.0010103");
+  // ... and, with the guard off, from the non-finite state it reaches.
+  const auto run = run_cli(cmd + " --set simulation.max_energy_error=0");
   EXPECT_EQ(run.code, 3) << run.output;
   EXPECT_HAS(run.output, "non-finite");
   EXPECT_HAS(run.output, "stability: leapfrog is stable for dt < 0.0010103");

@@ -17,6 +17,7 @@ namespace partix::cli {
 inline constexpr int kExitScene = 2;
 inline constexpr int kExitNonFinite = 3;
 inline constexpr int kExitOutput = 4;
+inline constexpr int kExitAccuracy = 5;  ///< the energy guard stopped the run
 
 struct RunOptions {
   std::string scene;

@@ -17,6 +17,8 @@
 
 #include "commands.hpp"
 #include "partix/partix_scene.hpp"
+#include "partix/system/close_encounters.hpp"
+#include "partix/system/energy_guard.hpp"
 #include "partix/system/stability.hpp"
 #include "progress.hpp"
 #include "render_frame.hpp"
@@ -186,6 +188,52 @@ double next_output_time(const OutputDesc& o, double t) {
   return next;
 }
 
+// The energy bound a run checks: the scene's, or the default where the
+// scene conserves energy, its method does not damp by design (an implicit
+// method's numerical dissipation is its point) and it writes diagnostics
+// (0: none).
+double energy_bound(const SceneDesc& scene, const System& sys) {
+  if (scene.output.diagnostics_every == 0) return 0.0;
+  if (scene.accuracy.max_energy_error) return *scene.accuracy.max_energy_error;
+  const IntegratorPlugin* p = registry().integrators.find(scene.system.integrator);
+  if (p && p->family == IntegratorFamily::Implicit) return 0.0;
+  return sys.conserves_energy() ? AccuracyDesc::kDefaultMaxEnergyError : 0.0;
+}
+
+// What the advisor says of the last good state under a failed run's
+// error: most blow-ups are a step past the method's stability limit.
+void print_stability_advice(System& sys) {
+  try {
+    const StabilityAdvice advice = advise_stability(sys);
+    for (const std::string& line : advice.describe(sys.dt())) std::fprintf(stderr, "  stability: %s\n", line.c_str());
+  } catch (const std::exception&) {
+    // The advice is a courtesy: the error above stands on its own.
+  }
+}
+
+// encounters.csv: one row per close encounter as it ends, flushed at once
+// (a run that stops keeps every row of the encounters that had ended).
+class EncounterLog {
+ public:
+  EncounterLog(const std::string& path, bool append)
+      : fresh_(!append || !std::filesystem::exists(path) || std::filesystem::file_size(path) == 0),
+        out_(path, fresh_ ? std::ios::trunc : std::ios::app) {
+    if (!out_) throw OutputError("cannot write " + path);
+    if (fresh_) out_ << "id_a,id_b,first_step,closest_step,last_step,closest_time,distance,speed,step_over_distance\n";
+    out_.precision(17);
+  }
+  void write(const std::vector<Encounter>& es) {
+    for (const Encounter& e : es)
+      out_ << e.a << ',' << e.b << ',' << e.first_step << ',' << e.closest_step << ',' << e.last_step << ','
+           << e.closest_time << ',' << e.distance << ',' << e.speed << ',' << e.step_over_distance << '\n';
+    out_.flush();
+  }
+
+ private:
+  bool fresh_;  // no rows yet (a new run, or a resumed one that had none): the header first
+  std::ofstream out_;
+};
+
 // A run, fresh or resumed: the step loop with its outputs, checkpoints and
 // signals. `resumed` says the folder already holds this run's outputs up to
 // the system's current step.
@@ -205,6 +253,24 @@ int execute(const RunOptions& o, const SceneDesc& scene, System& sys_ref, const 
   bool landing_is_output = false;
   std::int64_t last_snapshot = resumed ? sys->step_index() : -1, last_row = resumed ? sys->step_index() : -1;
   FrameRenderer frames(scene, run.frames_extent);
+  // The accuracy guard, against the energy of the run's start (kept in
+  // the checkpoint, so a resumed run still measures from there).
+  std::optional<EnergyGuard> guard;
+  double warned = 0.0;
+  if (const double bound = energy_bound(scene, *sys); bound > 0.0 && diag) {
+    if (resumed && run.energy_scale > 0.0)
+      guard.emplace(*sys, bound, std::pair{run.energy0, run.energy_scale});
+    else
+      guard.emplace(*sys, bound);
+    run.energy0 = guard->e0();
+    run.energy_scale = guard->scale();
+  }
+  std::optional<CloseEncounters> encounters;
+  std::optional<EncounterLog> encounter_log;
+  if (scene.accuracy.close_encounter > 0.0) {
+    encounters.emplace(scene.accuracy.close_encounter);
+    encounter_log.emplace(dir + "/encounters.csv", resumed);
+  }
   auto snapshot = [&](System& s) {
     s.ensure_accelerations();
     write_snapshot(s, scene, dir);
@@ -222,7 +288,17 @@ int execute(const RunOptions& o, const SceneDesc& scene, System& sys_ref, const 
       check_diagnostics(s, d);
       diag->write(d);
       last_row = k;
+      if (guard)
+        if (auto r = guard->check(s, d)) {
+          if (scene.accuracy.stop_on_energy_error) throw AccuracyError(std::move(*r));
+          // Warn once, and again each time the error has grown tenfold.
+          if (!(r->relative_error < 10.0 * warned)) {
+            std::fprintf(stderr, "warning: %s\n", r->message().c_str());
+            warned = r->relative_error;
+          }
+        }
     }
+    if (encounters) encounter_log->write(encounters->observe(s));
     if ((snap_every > 0 && k % snap_every == 0) || k == 0 || at_time) snapshot(s);
     if (frame_every > 0 && k % frame_every == 0) frames.draw(s, frame_path(dir, k));
     if (ckpt_every > 0 && k % ckpt_every == 0 && k > 0) save(s);
@@ -237,6 +313,7 @@ int execute(const RunOptions& o, const SceneDesc& scene, System& sys_ref, const 
   Progress progress(total - first, o.quiet);
   if (scene.t_end) progress.set_time_goal(sys->time(), t_end);
   auto more = [&] { return scene.t_end ? sys->time() < t_end : sys->step_index() < total; };
+  bool stopped_by_guard = false;
   try {
     while (more() && g_signal.load(std::memory_order_relaxed) == 0) {
       const double out = next_output_time(scene.output, sys->time());
@@ -256,22 +333,31 @@ int execute(const RunOptions& o, const SceneDesc& scene, System& sys_ref, const 
     progress.finish(sys->step_index() - first, sys->time(), sys->store().size());
     std::fprintf(stderr, "error: %s (dt = %g, integrator %s); outputs up to the last good step are kept in %s\n",
                  e.what(), sys->dt(), scene.system.integrator.c_str(), dir.c_str());
-    // What the advisor says of the last good state: most blow-ups are a
-    // step past the method's stability limit.
-    try {
-      const StabilityAdvice advice = advise_stability(*sys);
-      for (const std::string& line : advice.describe(sys->dt()))
-        std::fprintf(stderr, "  stability: %s\n", line.c_str());
-    } catch (const std::exception&) {
-      // The advice is a courtesy: the error above stands on its own.
-    }
+    print_stability_advice(*sys);
     return kExitNonFinite;
   } catch (const SolverError& e) {
     progress.finish(sys->step_index() - first, sys->time(), sys->store().size());
     std::fprintf(stderr, "error: %s; outputs up to the last good step are kept in %s\n", e.what(), dir.c_str());
     return kExitNonFinite;
+  } catch (const AccuracyError& e) {
+    // The state is finite and whole: it is written like a run's end (the
+    // snapshot shows what went wrong), and the exit status says it failed.
+    progress.finish(sys->step_index() - first, sys->time(), sys->store().size());
+    std::fprintf(stderr, "error: %s; the run stops here (on_energy_error = \"warn\" goes on)\n", e.what());
+    print_stability_advice(*sys);
+    stopped_by_guard = true;
   }
-  progress.finish(sys->step_index() - first, sys->time(), sys->store().size());
+  if (!stopped_by_guard) progress.finish(sys->step_index() - first, sys->time(), sys->store().size());
+  if (encounters) {
+    encounter_log->write(encounters->finish());
+    if (encounters->count() > 0 && (!o.quiet || stopped_by_guard))
+      std::fprintf(stderr, "close encounters: %zu pairs came within %s (encounters.csv); closest: %s\n",
+                   encounters->count(), format_number(encounters->distance()).c_str(),
+                   encounters->closest()->describe().c_str());
+  }
+  if (guard && !stopped_by_guard && !o.quiet && warned > 0.0)
+    std::fprintf(stderr, "warning: the energy error passed simulation.max_energy_error = %s in this run\n",
+                 format_number(guard->bound()).c_str());
   // The final state is always on disk, whatever the cadence (and after a
   // signal: the state the run stopped in).
   if (last_snapshot != sys->step_index()) snapshot(*sys);
@@ -294,7 +380,7 @@ int execute(const RunOptions& o, const SceneDesc& scene, System& sys_ref, const 
                  format_number(sys->time()).c_str(), dir.c_str(), dir.c_str());
     return 128 + sig;
   }
-  return 0;
+  return stopped_by_guard ? kExitAccuracy : 0;
 }
 
 int run_scene(const RunOptions& o) {

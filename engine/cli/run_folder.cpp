@@ -27,7 +27,7 @@ std::string numbered(const std::string& dir, const char* stem, std::int64_t step
 // Exactly the names a run writes, so a user's snapshot_notes.csv is safe.
 bool is_output(const std::string& name) {
   static const std::regex outputs(
-      R"(((diagnostics|counters|profile)\.csv|snapshot_[0-9]{6,}\.(csv|hdf5)|frame_[0-9]{6,}\.png|checkpoint\.h5)(\.tmp)?)");
+      R"(((diagnostics|counters|profile|encounters)\.csv|snapshot_[0-9]{6,}\.(csv|hdf5)|frame_[0-9]{6,}\.png|checkpoint\.h5)(\.tmp)?)");
   return std::regex_match(name, outputs);
 }
 

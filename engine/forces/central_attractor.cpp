@@ -26,6 +26,17 @@ void CentralAttractor::accumulate(const ForceState& s, double* a) const {
   });
 }
 
+bool CentralAttractor::particle_energies(const ForceState& s, double* e) const {
+  const std::size_t st = s.stride();
+  const double eps2 = d_.softening * d_.softening;
+  for (std::size_t i = 0; i < s.n(); ++i) {
+    const double dx = s.x[i] - d_.center.x, dy = s.x[st + i] - d_.center.y, dz = s.x[2 * st + i] - d_.center.z;
+    const double r2 = dx * dx + dy * dy + dz * dz + eps2;
+    if (r2 > 0.0) e[i] -= d_.gm * s.mass(i) / std::sqrt(r2);
+  }
+  return true;
+}
+
 double CentralAttractor::potential(const ForceState& s) const {
   const std::size_t st = s.stride();
   const double eps2 = d_.softening * d_.softening;

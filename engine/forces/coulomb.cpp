@@ -51,6 +51,13 @@ void DirectCoulomb::accumulate(const ForceState& s, double* a) const { direct(s,
 
 void DirectCoulomb::potentials(const ForceState& s, double* phi) const { direct(s, d_, nullptr, phi); }
 
+bool DirectCoulomb::particle_energies(const ForceState& s, double* e) const {
+  std::vector<double> phi(s.n());
+  potentials(s, phi.data());
+  detail::add_charge_energies(s, phi.data(), e);
+  return true;
+}
+
 double DirectCoulomb::potential(const ForceState& s) const {
   std::vector<double> phi(s.n());
   potentials(s, phi.data());

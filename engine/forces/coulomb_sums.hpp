@@ -27,6 +27,12 @@ inline double charge_energy(const ForceState& s, const double* phi) {
   return 0.5 * deterministic_sum(s.n(), [&](std::size_t i) { return q[i] * phi[i]; });
 }
 
+// Each charge's share of that energy, q_i phi_i / 2, added to e.
+inline void add_charge_energies(const ForceState& s, const double* phi, double* e) {
+  const double* q = s.store.scalar(Attr::Charge);
+  for (std::size_t i = 0; i < s.n(); ++i) e[i] += 0.5 * q[i] * phi[i];
+}
+
 struct ChargeCells {
   const double *x, *y, *z, *q, *px, *py, *pz;
   const double* quad[6];  ///< xx, xy, xz, yy, yz, zz

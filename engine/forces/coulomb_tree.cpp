@@ -245,6 +245,13 @@ void TreeCoulomb::accumulate(const ForceState& s, double* a) const { evaluate(s,
 
 void TreeCoulomb::potentials(const ForceState& s, double* phi) const { evaluate(s, nullptr, phi); }
 
+bool TreeCoulomb::particle_energies(const ForceState& s, double* e) const {
+  std::vector<double> phi(s.n());
+  potentials(s, phi.data());
+  detail::add_charge_energies(s, phi.data(), e);
+  return true;
+}
+
 double TreeCoulomb::potential(const ForceState& s) const {
   std::vector<double> phi(s.n());
   potentials(s, phi.data());

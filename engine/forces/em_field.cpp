@@ -138,6 +138,14 @@ void EmField::magnetic(const ForceState& s, double* omega) const {
   });
 }
 
+bool EmField::particle_energies(const ForceState& s, double* e) const {
+  if (d_.electric == ElectricShape::None) return true;
+  const std::size_t st = s.stride();
+  const double* q = s.store.scalar(Attr::Charge);
+  for (std::size_t i = 0; i < s.n(); ++i) e[i] += q[i] * electric_potential(at(s.x, st, i));
+  return true;
+}
+
 double EmField::potential(const ForceState& s) const {
   const std::size_t st = s.stride();
   const double* q = s.store.scalar(Attr::Charge);

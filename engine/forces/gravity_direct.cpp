@@ -48,6 +48,13 @@ void DirectGravity::accumulate(const ForceState& s, double* a) const { direct(s,
 
 void DirectGravity::potentials(const ForceState& s, double* phi) const { direct(s, d_, nullptr, phi); }
 
+bool DirectGravity::particle_energies(const ForceState& s, double* e) const {
+  std::vector<double> phi(s.n());
+  potentials(s, phi.data());
+  for (std::size_t i = 0; i < s.n(); ++i) e[i] += 0.5 * s.mass(i) * phi[i];
+  return true;
+}
+
 double DirectGravity::potential(const ForceState& s) const {
   std::vector<double> phi(s.n());
   potentials(s, phi.data());

@@ -172,6 +172,13 @@ void BarnesHutGravity::potentials(const ForceState& s, double* phi) const {
   evaluate(s, nullptr, phi);
 }
 
+bool BarnesHutGravity::particle_energies(const ForceState& s, double* e) const {
+  std::vector<double> phi(s.n());
+  potentials(s, phi.data());
+  for (std::size_t i = 0; i < s.n(); ++i) e[i] += 0.5 * s.mass(i) * phi[i];
+  return true;
+}
+
 double BarnesHutGravity::potential(const ForceState& s) const {
   std::vector<double> own;
   const double* phi = s.potential;

@@ -84,6 +84,19 @@ double Springs::potential(const ForceState& s) const {
   return deterministic_sum(springs_.size(), [&](std::size_t k) { return spring_force(springs_[k], s).energy; });
 }
 
+bool Springs::particle_energies(const ForceState& s, double* e) const {
+  for (const Spring& sp : springs_) {
+    const double u = spring_force(sp, s).energy;
+    e[sp.a] += 0.5 * u;
+    e[sp.b] += 0.5 * u;
+  }
+  return true;
+}
+
+bool Springs::conservative() const {
+  return std::all_of(springs_.begin(), springs_.end(), [](const Spring& sp) { return sp.damping == 0.0; });
+}
+
 std::vector<std::uint8_t> Springs::save_state() const {
   std::vector<std::uint8_t> out(sizeof(std::uint64_t) + springs_.size() * sizeof(Spring));
   const std::uint64_t n = springs_.size();

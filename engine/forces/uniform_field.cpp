@@ -17,6 +17,13 @@ void UniformField::accumulate(const ForceState& s, double* a) const {
   });
 }
 
+bool UniformField::particle_energies(const ForceState& s, double* e) const {
+  const std::size_t st = s.stride();
+  for (std::size_t i = 0; i < s.n(); ++i)
+    e[i] -= s.mass(i) * (d_.g.x * s.x[i] + d_.g.y * s.x[st + i] + d_.g.z * s.x[2 * st + i]);
+  return true;
+}
+
 double UniformField::potential(const ForceState& s) const {
   const std::size_t st = s.stride();
   return deterministic_sum(s.n(), [&](std::size_t i) {

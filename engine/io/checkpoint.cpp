@@ -15,7 +15,7 @@
 namespace partix {
 namespace {
 
-constexpr std::int32_t kFormat = 3;  // 2: the type attribute; 3: the run's t_end
+constexpr std::int32_t kFormat = 3;  // 2: the type attribute; 3: the run's t_end and energy reference
 // Read as well: format 2 differs only by the missing t_end (a run by steps).
 bool readable_format(std::int32_t f) { return f == 2 || f == kFormat; }
 
@@ -91,6 +91,8 @@ void write_run(const h5::Writer& w, hid_t file, const System& sys, const Checkpo
   attr_i64(w, g.get(), "checkpoint_every", run.checkpoint_every);
   w.attr_f64(g.get(), "frames_extent", run.frames_extent);
   w.attr_f64(g.get(), "t_end", run.t_end);
+  w.attr_f64(g.get(), "energy0", run.energy0);
+  w.attr_f64(g.get(), "energy_scale", run.energy_scale);
 }
 
 // Reading.
@@ -195,6 +197,10 @@ CheckpointRun read_checkpoint_run(const std::string& path) {
   run.checkpoint_every = in.scalar<std::int64_t>(g.get(), "checkpoint_every", H5T_NATIVE_INT64);
   run.frames_extent = in.scalar<double>(g.get(), "frames_extent", H5T_NATIVE_DOUBLE);
   if (H5Aexists(g.get(), "t_end") > 0) run.t_end = in.scalar<double>(g.get(), "t_end", H5T_NATIVE_DOUBLE);
+  if (H5Aexists(g.get(), "energy0") > 0) {
+    run.energy0 = in.scalar<double>(g.get(), "energy0", H5T_NATIVE_DOUBLE);
+    run.energy_scale = in.scalar<double>(g.get(), "energy_scale", H5T_NATIVE_DOUBLE);
+  }
   return run;
 }
 

@@ -77,6 +77,9 @@ void read_simulation(Keys& r, SceneDesc& s) {
   s.system.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, INT64_MAX));
   s.system.threads = static_cast<int>(r.integer("threads", 0, 0, 4096));
   s.system.rollback = r.boolean("rollback", s.system.rollback);
+  s.accuracy.max_energy_error = r.maybe_number("max_energy_error", kNonNegative);
+  s.accuracy.stop_on_energy_error = r.choice("on_energy_error", "stop", {"stop", "warn"}) == "stop";
+  s.accuracy.close_encounter = r.number("close_encounter", 0.0, kNonNegative);
   if (auto t = r.table("adaptive")) read_adaptive(*t, s.system.integrator_options.adaptive);
   if (auto t = r.table("implicit")) read_implicit(*t, s.system.integrator_options.implicit);
   read_neighbor_keys(r, s);
@@ -91,6 +94,10 @@ void read_particles(Keys& r, SceneDesc& s) {
 
 void read_output(Keys& r, SceneDesc& s) {
   s.output.diagnostics_every = r.integer("diagnostics_every", s.output.diagnostics_every, 0, INT64_MAX);
+  if (s.output.diagnostics_every == 0 && s.accuracy.max_energy_error.value_or(0.0) > 0.0)
+    r.fail("diagnostics_every",
+           "0 leaves simulation.max_energy_error unchecked (the energy is checked at each diagnostics row): expected "
+           "diagnostics_every > 0, or no max_energy_error");
   s.output.snapshot_every = r.integer("snapshot_every", s.output.snapshot_every, 0, INT64_MAX);
   s.output.dir = r.string("dir", s.output.dir);
   s.output.format = r.choice("format", s.output.format, {"hdf5", "csv"});

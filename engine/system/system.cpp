@@ -459,6 +459,38 @@ std::vector<FrequencyHint> System::frequency_hints() const {
   return out;
 }
 
+bool System::particle_energies(std::vector<double>& e) const {
+  const std::size_t n = store_.size(), st = store_.stride();
+  e.assign(n, 0.0);
+  bool split = true;
+  in_arena([&] {
+    const double* x = store_.vec(Attr::Position);
+    const double* v = store_.vec(Attr::Velocity);
+    for (std::size_t i = 0; i < n; ++i)
+      e[i] = 0.5 * store_.mass(i) * (v[i] * v[i] + v[st + i] * v[st + i] + v[2 * st + i] * v[2 * st + i]);
+    if (store_.spin()) {
+      const double* w = store_.angular_velocity();
+      const double* r = store_.scalar(Attr::Radius);
+      for (std::size_t i = 0; i < n; ++i)
+        e[i] +=
+            0.2 * store_.mass(i) * r[i] * r[i] * (w[i] * w[i] + w[st + i] * w[st + i] + w[2 * st + i] * w[2 * st + i]);
+    }
+    if (octree_ && !octree_->built_from(x, x + st, x + 2 * st, n)) build_octree(x);
+    for (std::size_t k = 0; k < kernels_.size(); ++k) {
+      if (!kernels_[k]->has_potential()) continue;
+      if (!kernels_[k]->particle_energies(state_for(k, x, v, time()), e.data())) split = false;
+    }
+  });
+  return split;
+}
+
+bool System::conserves_energy() const {
+  if (!colliders_.empty() || !emitters_.empty() || desc_.cull.bounds_min || desc_.cull.bounds_max) return false;
+  for (const auto& k : kernels_)
+    if (!k->conservative()) return false;
+  return true;
+}
+
 std::string_view System::missing_jacobian() const {
   for (const auto& k : kernels_)
     if (!k->has_jacobian()) return k->name();

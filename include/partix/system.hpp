@@ -141,6 +141,8 @@ class System final : public Derivatives {
   Diagnostics diagnostics() const;
   double time() const { return time_ + time_comp_; }
   double dt() const { return desc_.dt; }
+  /// The step the integrator last took (adaptive: its accepted step; 0 before the first).
+  double last_dt() const { return last_dt_; }
   void set_dt(double dt) { desc_.dt = dt; }
   std::int64_t step_index() const { return step_; }
   std::uint64_t emitted() const { return emitted_; }
@@ -164,6 +166,14 @@ class System final : public Derivatives {
   /// Each kernel's FrequencyHint at the current state (the stability
   /// advisor's sources besides the Jacobian).
   std::vector<FrequencyHint> frequency_hints() const;
+  /// Each particle's energy in store order: kinetic (translation and spin)
+  /// plus its share of every kernel's potential (ForceKernel::
+  /// particle_energies). Their sum is diagnostics().energy() up to
+  /// summation order. False when a kernel with a potential cannot split it.
+  bool particle_energies(std::vector<double>& e) const;
+  /// True when the total energy should be conserved: every kernel
+  /// conservative, and no colliders, emitters or culling bounds.
+  bool conserves_energy() const;
   /// Set-up remarks a front end should show (a coarse time step, ...).
   void add_warning(std::string w) { warnings_.push_back(std::move(w)); }
   const std::vector<std::string>& warnings() const { return warnings_; }

@@ -52,6 +52,7 @@ class DirectCoulomb final : public ForceKernel {
   /// Electric potential per unit charge at each particle (k sum_j q_j / r),
   /// without its own term.
   void potentials(const ForceState& s, double* phi) const;
+  bool particle_energies(const ForceState& s, double* e) const override;
   const CoulombDesc& desc() const { return d_; }
 
  private:
@@ -68,6 +69,7 @@ class TreeCoulomb final : public ForceKernel {
   bool has_potential() const override { return true; }
   double potential(const ForceState& s) const override;
   void potentials(const ForceState& s, double* phi) const;
+  bool particle_energies(const ForceState& s, double* e) const override;
   const CoulombDesc& desc() const { return d_; }
   const CoulombStats& stats() const { return stats_; }
 

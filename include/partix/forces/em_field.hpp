@@ -58,6 +58,9 @@ class EmField final : public ForceKernel {
   void accumulate(const ForceState& s, double* a) const override;
   bool has_potential() const override { return d_.electric != ElectricShape::None; }
   double potential(const ForceState& s) const override;
+  bool particle_energies(const ForceState& s, double* e) const override;
+  /// The magnetic part does no work, so a pure B field conserves energy.
+  bool conservative() const override { return true; }
   bool has_magnetic() const override { return d_.magnetic != MagneticShape::None; }
   void magnetic(const ForceState& s, double* omega) const override;
   /// The fields at a point (tests, probes).

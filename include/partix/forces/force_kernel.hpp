@@ -110,6 +110,14 @@ class ForceKernel {
   virtual void accumulate(const ForceState& s, double* a) const = 0;
   virtual bool has_potential() const { return false; }
   virtual double potential(const ForceState&) const { return 0.0; }
+  /// Adds each particle's share of potential() to e (n values; a pair's
+  /// energy split half and half), for the energy guard's report of where
+  /// energy went. False: the kernel cannot split it (e is left alone).
+  virtual bool particle_energies(const ForceState& /*s*/, double* /*e*/) const { return false; }
+  /// False for kernels that dissipate or feed energy (damping, contacts,
+  /// agents), so that the total energy is no conservation check: the
+  /// energy guard is then off unless a scene asks for it.
+  virtual bool conservative() const { return has_potential(); }
   /// Implicit integrators need the derivative of the accelerations. A kernel
   /// that can supply it says so and adds (da/dx) ux + (da/dv) uv for its own
   /// particles' slots to out (a matrix-free product: no global matrix). A

@@ -98,6 +98,7 @@ class Granular final : public ForceKernel {
   bool has_potential() const override { return true; }
   /// Elastic energy of the normal springs (Hooke 1/2 k d^2, Hertz 2/5 K d^(5/2)) and of the tangential springs.
   double potential(const ForceState& s) const override;
+  bool conservative() const override { return false; }  // contacts dissipate
   void on_reindex(std::span<const std::uint32_t> old_index, std::size_t old_size) override;
   void end_step(const ForceState& s, double dt) override;
   std::vector<std::uint8_t> save_state() const override;

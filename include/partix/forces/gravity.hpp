@@ -49,6 +49,7 @@ class DirectGravity final : public ForceKernel {
   double potential(const ForceState& s) const override;
   /// Potential per unit mass at each particle (phi_i), for tests.
   void potentials(const ForceState& s, double* phi) const;
+  bool particle_energies(const ForceState& s, double* e) const override;
   std::optional<FrequencyHint> frequency_hint(const ForceState& s) const override;
   const GravityDesc& desc() const { return d_; }
 
@@ -76,6 +77,7 @@ class BarnesHutGravity final : public ForceKernel {
   double potential(const ForceState& s) const override;
   /// Potential per unit mass at each particle (phi_i), for tests.
   void potentials(const ForceState& s, double* phi) const;
+  bool particle_energies(const ForceState& s, double* e) const override;
   std::optional<FrequencyHint> frequency_hint(const ForceState& s) const override;
   const GravityDesc& desc() const { return d_; }
   const GravityStats& stats() const { return stats_; }

@@ -42,6 +42,8 @@ class Springs final : public ForceKernel {
   void jacobian_product(const ForceState& s, const double* ux, const double* uv, double* out) const override;
   bool has_potential() const override { return true; }
   double potential(const ForceState& s) const override;
+  bool particle_energies(const ForceState& s, double* e) const override;
+  bool conservative() const override;
   void on_reindex(std::span<const std::uint32_t> old_index, std::size_t old_size) override;
   /// The springs as they are now (culling and reordering renumber and drop
   /// them), for a checkpoint.

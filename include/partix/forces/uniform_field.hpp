@@ -21,6 +21,7 @@ class UniformField final : public ForceKernel {
   void jacobian_product(const ForceState& s, const double* ux, const double* uv, double* out) const override;
   bool has_potential() const override { return true; }
   double potential(const ForceState& s) const override;
+  bool particle_energies(const ForceState& s, double* e) const override;
 
  private:
   UniformFieldDesc d_;

@@ -21,6 +21,9 @@ struct CheckpointRun {
   double t_end = 0.0;                 ///< the time the run was asked to reach; 0: it runs to `steps`
   std::int64_t checkpoint_every = 0;  ///< the run's cadence, kept by a resume
   double frames_extent = 0.0;
+  /// The energy guard's reference: the energy at the run's start and what
+  /// its relative error divides by (0, 0: no guard).
+  double energy0 = 0.0, energy_scale = 0.0;
 };
 
 /// Writes every allocated attribute of every particle (the spinning rows

@@ -46,12 +46,24 @@ struct OutputDesc {
   double interval = 0.0;        ///< ... and every interval in time (0: none)
 };
 
+/// Checks of a run's accuracy ([simulation] keys; the CLI applies them).
+struct AccuracyDesc {
+  /// Bound on |E - E0| / |E0|, checked at each diagnostics row. Unset: 1e-2
+  /// when the scene conserves energy (System::conserves_energy()), off
+  /// otherwise; 0: off.
+  std::optional<double> max_energy_error{};
+  bool stop_on_energy_error = true;  ///< on_energy_error: "stop" (exit 5) or "warn"
+  double close_encounter = 0.0;      ///< report pairs closer than this (0: off)
+  static constexpr double kDefaultMaxEnergyError = 1e-2;
+};
+
 struct SceneDesc {
   std::string name = "scene";
   SystemDesc system;              ///< dt, integrator, seed, uniform mass, cull, threads
   std::int64_t steps = 1000;      ///< steps to run (accepted steps, for adaptive methods) ...
   std::optional<double> t_end{};  ///< ... or, when set, the time to run to (the last step lands on it)
   OutputDesc output;
+  AccuracyDesc accuracy{};
   Units units{};                   ///< what the code units are in CGS (snapshots' /Parameters)
   std::optional<double> radius{};  ///< uniform particle radius: allocates radii
   std::vector<BodyDesc> bodies{};
