@@ -37,6 +37,7 @@ void boids(benchmark::State& st) {
                                .box_max = {L, L, L}});
   s.generators.push_back(UniformBoxDesc{.count = n, .max = {L, L, L}, .speed = 1.5});
   auto sys = build_system(s);
+  sys->set_profiling(true);
   sys->set_arena(&arena);
   sys->step();  // first build and first reordering outside the timing
   const Profile before = sys->profile();

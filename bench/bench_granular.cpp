@@ -25,6 +25,7 @@ void granular(benchmark::State& st) {
   const int threads = static_cast<int>(st.range(1));
   const bench::Packing p = bench::bcc_packing(n);
   auto sys = bench::packing_system(p, threads);
+  sys->set_profiling(true);
   sys->step();  // neighbour lists and history in place
   const Profile before = sys->profile();
   long steps = 0;

@@ -40,6 +40,7 @@ void barnes_hut(benchmark::State& st, GravityPrecision precision) {
                                 .leaf_size = leaf,
                                 .group_size = group,
                                 .precision = precision});
+  sys->set_profiling(true);  // the tree build's time, below
   const auto& k = static_cast<const BarnesHutGravity&>(*sys->kernels()[0]);
   std::vector<double> a(sys->store().vec_len());
   const double* x = sys->store().vec(Attr::Position);

@@ -240,6 +240,7 @@ class EncounterLog {
 int execute(const RunOptions& o, const SceneDesc& scene, System& sys_ref, const std::string& dir, bool resumed,
             CheckpointRun run) {
   System* sys = &sys_ref;
+  sys->set_profiling(o.profile);
   const std::string checkpoint = dir + "/checkpoint.h5";
   auto diag = scene.output.diagnostics_every > 0
                   ? std::make_unique<DiagnosticsWriter>(dir + "/diagnostics.csv", resumed)

@@ -20,13 +20,13 @@ class Profile {
   const std::vector<Entry>& entries() const { return entries_; }
   const Entry* find(std::string_view name) const;
   /// Timing costs two clock reads per phase and per kernel evaluation (~40%
-  /// of a step for a one-body problem); hosts and benchmarks that do not
-  /// read the profile switch it off.
+  /// of a step for a one-body problem), so it is off until asked for
+  /// (`partix run --profile`, System::set_profiling(true)).
   void set_enabled(bool on) { enabled_ = on; }
   bool enabled() const { return enabled_; }
 
  private:
-  bool enabled_ = true;
+  bool enabled_ = false;
   std::vector<Entry> entries_;  ///< in first-recorded order: phases, then kernels
 };
 
