@@ -51,6 +51,7 @@ std::unique_ptr<System> make(const Problem& p, const std::string& method, double
   s.system.dt = adaptive(method) ? p.T / 100 : param;
   s.system.integrator_options.adaptive.rtol = param;
   s.system.integrator_options.adaptive.atol = param * p.length;
+  s.system.integrator_options.ias15.epsilon = param;  // ias15's own accuracy knob, swept like rtol
   auto sys = build_system(s);
   p.add_kernels(*sys);
   sys->set_profiling(false);  // as a host that does not read the profile
@@ -171,8 +172,9 @@ int main(int argc, char** argv) {
       "problem,method,param_kind,param,measure,error,wall_min_s,wall_median_s,repetitions,evaluations,"
       "accepted,rejected,peer\n",
       f);
-  const std::vector<std::string> fixed = {"euler", "semi-implicit-euler", "midpoint", "rk4", "leapfrog", "yoshida4"};
-  const std::vector<std::string> adaptive_methods = {"bs32", "dopri5", "doubling"};
+  const std::vector<std::string> fixed = {"euler", "semi-implicit-euler", "midpoint", "rk4", "leapfrog", "yoshida4",
+                                          "sb3a",  "blanes-moan6"};
+  const std::vector<std::string> adaptive_methods = {"bs32", "dopri5", "doubling", "ias15"};
   std::vector<Problem> problems = {oscillator_problem(),   kepler_problem(0.5, 1),  kepler_problem(0.5, 10),
                                    kepler_problem(0.9, 1), kepler_problem(0.9, 10), arenstorf_problem(),
                                    stiff_chain_problem(),  plummer_problem()};

@@ -18,11 +18,15 @@ double oscillator_error(const std::string& method, int steps, double T) {
   return std::hypot(x - std::cos(T), v + std::sin(T));
 }
 
-// Least-squares slope of log(error) against log(dt).
-double observed_order(const std::string& method) {
+// Least-squares slope of log(error) against log(dt), over steps where the
+// error is truncation, not rounding: 100 to 1600 steps over T = 5 for
+// orders up to 4; 5 to 80 for order 6 (blanes-moan6: 4.8e-7 down to
+// 2.8e-14; at 160 steps it is at rounding, 1.5e-15).
+double observed_order(const std::string& method, int order) {
   const double T = 5.0;
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  const int counts[] = {100, 200, 400, 800, 1600};
+  const int first = order >= 6 ? 5 : 100;
+  const int counts[] = {first, 2 * first, 4 * first, 8 * first, 16 * first};
   for (int n : counts) {
     const double lx = std::log(T / n), ly = std::log(oscillator_error(method, n, T));
     sx += lx, sy += ly, sxx += lx * lx, sxy += lx * ly;
@@ -46,7 +50,7 @@ class ConvergenceOrder : public ::testing::TestWithParam<std::string> {};
 TEST_P(ConvergenceOrder, MatchesTheRegisteredOrder) {
   const IntegratorPlugin* p = registry().integrators.find(GetParam());
   ASSERT_NE(p, nullptr);
-  EXPECT_NEAR(observed_order(GetParam()), p->order, 0.15) << GetParam();
+  EXPECT_NEAR(observed_order(GetParam(), p->order), p->order, 0.15) << GetParam();
   EXPECT_EQ(make_integrator(GetParam())->order(), p->order);
 }
 

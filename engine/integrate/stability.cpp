@@ -39,6 +39,7 @@ double amplification(const IntegratorPlugin& p, const IntegratorOptions& o, doub
     // Every step accepted at exactly h: the tolerance can never bind.
     pinned.adaptive.rtol = 0.5;
     pinned.adaptive.atol = 1e300;
+    pinned.ias15.epsilon = 1e300;
     pinned.adaptive.dt_max = h;
   }
   constexpr std::size_t n = UnitOscillator::kLen;

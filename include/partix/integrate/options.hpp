@@ -41,9 +41,19 @@ struct ImplicitDesc {
   int cg_max_iterations = 0;       ///< 0: the number of unknowns (CG's exact-arithmetic bound) plus 100
 };
 
+/// `ias15`'s own accuracy parameter ([simulation.ias15]); it takes dt_max
+/// and max_rejections from AdaptiveDesc.
+struct Ias15Desc {
+  /// Bound on the last term of the step's acceleration series relative to
+  /// the acceleration, max|b6| / max|a| (Rein & Spiegel 2015): the step
+  /// chosen is dt (epsilon / that)^(1/7). REBOUND's default.
+  double epsilon = 1e-9;
+};
+
 struct IntegratorOptions {
   AdaptiveDesc adaptive{};
   ImplicitDesc implicit{};
+  Ias15Desc ias15{};
 };
 
 }  // namespace partix
