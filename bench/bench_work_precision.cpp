@@ -141,7 +141,9 @@ void sweep_fixed(std::FILE* f, const Problem& p, const std::string& method, cons
 }
 
 void sweep_adaptive(std::FILE* f, const Problem& p, const std::string& method, const Config& cfg) {
-  for (int k = 3; k <= 14; ++k) {
+  // ias15's epsilon stops at its rounding floor, 1e-12 (see Ias15Desc).
+  const int last = method == "ias15" ? 12 : 14;
+  for (int k = 3; k <= last; ++k) {
     const double tol = std::pow(10.0, -k);
     try {
       write_rows(f, p, method, "tol", tol, measure(p, method, tol, cfg), "partix");

@@ -127,6 +127,12 @@ TEST(Ias15, ResumesFromACheckpointBitForBit) {
 TEST(Ias15, SceneKeyIsChecked) {
   EXPECT_THROW(parse_scene("[simulation]\nintegrator = \"ias15\"\n[simulation.ias15]\nepsilon = 0\n", "s.toml"),
                SceneError);
+  // Below the rounding floor (the step would collapse): refused, from a
+  // scene and from C++.
+  EXPECT_THROW(parse_scene("[simulation]\n[simulation.ias15]\nepsilon = 1e-13\n", "s.toml"), SceneError);
+  SceneDesc low = test::kepler_scene("ias15", 1e-3, 0.5);
+  low.system.integrator_options.ias15.epsilon = 1e-13;
+  EXPECT_THROW(build_system(low), std::invalid_argument);
   EXPECT_THROW(parse_scene("[simulation]\n[simulation.ias15]\ntolerance = 1e-9\n", "s.toml"), SceneError);
   const SceneDesc s = parse_scene("[simulation]\n[simulation.ias15]\nepsilon = 1e-6\n", "s.toml");
   EXPECT_EQ(s.system.integrator_options.ias15.epsilon, 1e-6);

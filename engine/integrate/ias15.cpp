@@ -55,7 +55,13 @@ double binomial(int n, int k) {
 
 }  // namespace
 
-Ias15::Ias15(const IntegratorOptions& o) : desc_(o.ias15), adaptive_(o.adaptive) {}
+Ias15::Ias15(const IntegratorOptions& o) : desc_(o.ias15), adaptive_(o.adaptive) {
+  if (!(desc_.epsilon >= Ias15Desc::kMinEpsilon))
+    throw std::invalid_argument("ias15: epsilon " + format_number(desc_.epsilon) + " is below " +
+                                format_number(Ias15Desc::kMinEpsilon) +
+                                ", where the series' last term is rounding noise and the step would shrink without "
+                                "bound");
+}
 
 void Ias15::resize(std::size_t len) {
   if (len == len_) return;

@@ -83,8 +83,8 @@ void read_simulation(Keys& r, SceneDesc& s) {
   if (auto t = r.table("adaptive")) read_adaptive(*t, s.system.integrator_options.adaptive);
   if (auto t = r.table("implicit")) read_implicit(*t, s.system.integrator_options.implicit);
   if (auto t = r.table("ias15")) {
-    s.system.integrator_options.ias15.epsilon =
-        t->number("epsilon", s.system.integrator_options.ias15.epsilon, Range{0.0, 1.0, true, false});
+    s.system.integrator_options.ias15.epsilon = t->number("epsilon", s.system.integrator_options.ias15.epsilon,
+                                                          Range{Ias15Desc::kMinEpsilon, 1.0, false, false});
     t->finish();
   }
   read_neighbor_keys(r, s);

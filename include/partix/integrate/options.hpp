@@ -46,8 +46,13 @@ struct ImplicitDesc {
 struct Ias15Desc {
   /// Bound on the last term of the step's acceleration series relative to
   /// the acceleration, max|b6| / max|a| (Rein & Spiegel 2015): the step
-  /// chosen is dt (epsilon / that)^(1/7). REBOUND's default.
+  /// chosen is dt (epsilon / that)^(1/7). REBOUND's default. At least
+  /// kMinEpsilon: below it b6 is rounding noise (a seventh divided
+  /// difference of the accelerations amplifies their rounding), the ratio
+  /// never falls under epsilon and the step shrinks without bound (at
+  /// 1e-13 Kepler e = 0.9 crawls at dt ~ 1e-9).
   double epsilon = 1e-9;
+  static constexpr double kMinEpsilon = 1e-12;
 };
 
 struct IntegratorOptions {
