@@ -107,6 +107,15 @@ TEST(AccuracyGuard, SilentOnKepler) {
   EXPECT_EQ(r.output.find("energy error"), std::string::npos) << r.output;
 }
 
+TEST(AccuracyGuard, InfoSaysWhetherTheGuardIsOn) {
+  const auto kepler = run_cli("info " + shipped_scene("kepler"));
+  EXPECT_HAS(kepler.output, "accuracy    the run stops when |E - E0| / |E0| > 0.01");
+  const auto granular = run_cli("info " + shipped_scene("repose"));
+  EXPECT_HAS(granular.output, "accuracy    no energy check (the scene does not conserve energy");
+  const auto chain = run_cli("info " + shipped_scene("stiff_chain"));
+  EXPECT_HAS(chain.output, "the implicit method damps by design");
+}
+
 TEST(AccuracyGuard, ResumedRunMeasuresFromTheStart) {
   // Forward Euler multiplies the oscillator's energy by 1 + (h w)^2 a step:
   // 1e-6 at h = 1e-3, so 0.5% by step 5,000 and 1.2% by 12,000. Resumed

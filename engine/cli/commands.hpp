@@ -19,6 +19,11 @@ inline constexpr int kExitNonFinite = 3;
 inline constexpr int kExitOutput = 4;
 inline constexpr int kExitAccuracy = 5;  ///< the energy guard stopped the run
 
+/// The energy guard's bound for a run of the scene (0: off): the scene's
+/// simulation.max_energy_error, or 1% where it conserves energy, its method
+/// is not implicit and it writes diagnostics.
+double energy_bound(const SceneDesc& scene, const System& sys);
+
 struct RunOptions {
   std::string scene;
   std::vector<std::string> sets;

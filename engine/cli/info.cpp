@@ -37,6 +37,19 @@ int info(const std::string& path, const std::vector<std::string>& sets) {
       std::printf("step        dt = %g, %lld steps\n", scene.system.dt, static_cast<long long>(scene.steps));
     const StabilityAdvice advice = advise_stability(*sys);
     for (const std::string& line : advice.describe(scene.system.dt)) std::printf("stability   %s\n", line.c_str());
+    if (const double bound = energy_bound(scene, *sys); bound > 0.0)
+      std::printf("accuracy    the run stops%s when |E - E0| / |E0| > %g (checked at each diagnostics row%s)\n",
+                  scene.accuracy.stop_on_energy_error ? "" : " with a warning", bound,
+                  scene.accuracy.max_energy_error ? "" : "; the default, as the scene conserves energy");
+    else
+      std::printf("accuracy    no energy check (%s)\n",
+                  scene.output.diagnostics_every == 0 ? "no diagnostics rows"
+                  : scene.accuracy.max_energy_error   ? "simulation.max_energy_error = 0"
+                  : sys->conserves_energy()
+                      ? "the implicit method damps by design"
+                      : "the scene does not conserve energy; simulation.max_energy_error switches it on");
+    if (scene.accuracy.close_encounter > 0.0)
+      std::printf("encounters  pairs closer than %g go to encounters.csv\n", scene.accuracy.close_encounter);
     std::printf("kernels     %s\n", sys->kernels().empty() ? "none" : "");
     for (const auto& k : sys->kernels()) std::printf("  %s\n", k->describe().c_str());
     std::printf("colliders   %zu\n", sys->colliders().size());

@@ -25,6 +25,19 @@
 #include "run_folder.hpp"
 
 namespace partix::cli {
+
+// The energy bound a run checks: the scene's, or the default where the
+// scene conserves energy, its method does not damp by design (an implicit
+// method's numerical dissipation is its point) and it writes diagnostics
+// (0: none).
+double energy_bound(const SceneDesc& scene, const System& sys) {
+  if (scene.output.diagnostics_every == 0) return 0.0;
+  if (scene.accuracy.max_energy_error) return *scene.accuracy.max_energy_error;
+  const IntegratorPlugin* p = registry().integrators.find(scene.system.integrator);
+  if (p && p->family == IntegratorFamily::Implicit) return 0.0;
+  return sys.conserves_energy() ? AccuracyDesc::kDefaultMaxEnergyError : 0.0;
+}
+
 namespace {
 
 // What the first snapshot takes on disk (a margin for the rest): every
@@ -186,18 +199,6 @@ double next_output_time(const OutputDesc& o, double t) {
     next = std::min(next, k * o.interval);
   }
   return next;
-}
-
-// The energy bound a run checks: the scene's, or the default where the
-// scene conserves energy, its method does not damp by design (an implicit
-// method's numerical dissipation is its point) and it writes diagnostics
-// (0: none).
-double energy_bound(const SceneDesc& scene, const System& sys) {
-  if (scene.output.diagnostics_every == 0) return 0.0;
-  if (scene.accuracy.max_energy_error) return *scene.accuracy.max_energy_error;
-  const IntegratorPlugin* p = registry().integrators.find(scene.system.integrator);
-  if (p && p->family == IntegratorFamily::Implicit) return 0.0;
-  return sys.conserves_energy() ? AccuracyDesc::kDefaultMaxEnergyError : 0.0;
 }
 
 // What the advisor says of the last good state under a failed run's
