@@ -38,6 +38,7 @@ add_executable(partix_tests
   test_accuracy_guard.cpp
   test_splitting.cpp
   test_ias15.cpp
+  test_wisdom_holman.cpp
 )
 target_link_libraries(partix_tests PRIVATE partix_scene GTest::gtest_main partix_flags)
 # test_simd compares the back ends of engine/core/simd.hpp through the

@@ -10,6 +10,7 @@
 #include "cli_util.hpp"
 #include "partix/io/checkpoint.hpp"
 #include "partix/scene/loader.hpp"
+#include "resume_util.hpp"
 #include "test_util.hpp"
 
 namespace partix {
@@ -112,16 +113,7 @@ TEST(Ias15, ErrorFallsWithEpsilon) {
 
 TEST(Ias15, ResumesFromACheckpointBitForBit) {
   SceneDesc s = test::kepler_scene("ias15", 1e-3, 0.7);
-  auto straight = build_system(s);
-  for (int k = 0; k < 40; ++k) straight->step();
-  const std::string path = test::scratch("ias15.ckpt.h5").string();
-  write_checkpoint(*straight, {}, path);
-  for (int k = 0; k < 40; ++k) straight->step();
-  auto resumed = build_system(s);
-  read_checkpoint(*resumed, path);
-  for (int k = 0; k < 40; ++k) resumed->step();
-  EXPECT_EQ(test::state_hash(straight->store()), test::state_hash(resumed->store()));
-  EXPECT_EQ(straight->time(), resumed->time());
+  test::expect_resumes_bit_for_bit(s, "ias15.ckpt.h5");
 }
 
 TEST(Ias15, SceneKeyIsChecked) {

@@ -16,19 +16,11 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-// The position at time t on the orbit of kepler_scene (a = 1, GM = 1, from
-// pericentre along +y), by Newton's method on Kepler's equation.
-Vec3 kepler_position(double e, double t) {
-  double E = t;
-  for (int k = 0; k < 60; ++k) E -= (E - e * std::sin(E) - t) / (1.0 - e * std::cos(E));
-  return {std::cos(E) - e, std::sqrt(1.0 - e * e) * std::sin(E), 0.0};
-}
-
 // Position error after one orbit of e = 0.5 in n steps.
 double orbit_error(const std::string& method, int n) {
   auto sys = build_system(test::kepler_scene(method, 2.0 * kPi / n, 0.5));
   for (int k = 0; k < n; ++k) sys->step();
-  const Vec3 x = test::position(*sys, 0), r = kepler_position(0.5, sys->time());
+  const Vec3 x = test::position(*sys, 0), r = test::kepler_position(0.5, sys->time());
   return std::hypot(x.x - r.x, x.y - r.y, x.z - r.z);
 }
 

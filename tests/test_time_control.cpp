@@ -19,14 +19,6 @@ using test::scratch;
 using test::shipped_scene;
 namespace fs = std::filesystem;
 
-// Kepler's equation by Newton's method: the position at time t on the orbit
-// of kepler_scene (a = 1, GM = 1, from pericentre along +y).
-Vec3 kepler_position(double e, double t) {
-  double E = t;
-  for (int k = 0; k < 50; ++k) E -= (E - e * std::sin(E) - t) / (1.0 - e * std::cos(E));
-  return {std::cos(E) - e, std::sqrt(1.0 - e * e) * std::sin(E), 0.0};
-}
-
 TEST(TimeControl, AFixedStepLandsExactlyAndKeepsItsSize) {
   auto sys = build_system(test::oscillator_scene("leapfrog", 0.3));
   int steps = 0;
@@ -66,7 +58,7 @@ TEST(TimeControl, AnAdaptiveMethodLandsOnTheAnalyticOrbit) {
   for (double stop : {0.7, 2.0, 5.3, 12.0}) {
     while (sys->time() < stop) sys->step_until(stop);
     EXPECT_EQ(sys->time(), stop);
-    const Vec3 want = kepler_position(0.5, stop);
+    const Vec3 want = test::kepler_position(0.5, stop);
     EXPECT_LT(norm(test::position(*sys, 0) - want), 1e-8) << "t = " << stop;
   }
   // After the last landing the controller goes on with a step of its own,

@@ -10,6 +10,7 @@
 #include "cli_util.hpp"
 #include "partix/io/checkpoint.hpp"
 #include "partix/scene/loader.hpp"
+#include "resume_util.hpp"
 #include "test_util.hpp"
 
 namespace partix {
@@ -89,16 +90,9 @@ TEST(Tolerances, ResumedRunKeepsTheScalesOfItsStart) {
   SceneDesc s = test::kepler_scene("dopri5", 1e-3, 0.7);
   s.system.integrator_options.adaptive.rtol = 1e-9;
   const double half_period = std::numbers::pi;
-  auto straight = build_system(s);
-  while (straight->time() < half_period) straight->step_until(half_period);
-  const std::string path = test::scratch("tolerances.ckpt.h5").string();
-  write_checkpoint(*straight, {}, path);
-  for (int k = 0; k < 200; ++k) straight->step();
-  auto resumed = build_system(s);
-  read_checkpoint(*resumed, path);
-  for (int k = 0; k < 200; ++k) resumed->step();
-  EXPECT_EQ(test::state_hash(straight->store()), test::state_hash(resumed->store()));
-  EXPECT_EQ(straight->time(), resumed->time());
+  test::expect_resumes_bit_for_bit(s, "tolerances.ckpt.h5", 200, [&](System& sys) {
+    while (sys.time() < half_period) sys.step_until(half_period);
+  });
 }
 
 }  // namespace

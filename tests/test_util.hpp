@@ -1,5 +1,6 @@
 #pragma once
 // Helpers shared by the tests: small systems built through the public API.
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -70,6 +71,14 @@ inline SceneDesc kepler_scene(const std::string& integrator, double dt, double e
   s.forces.push_back(CentralAttractorDesc{.gm = 1.0});
   s.generators.push_back(OrbitDesc{.semi_major_axis = 1.0, .eccentricity = e, .gm = 1.0});
   return s;
+}
+
+// The position at time t on the orbit of kepler_scene (a = 1, GM = 1, from
+// pericentre along +y), by Newton's method on Kepler's equation (e < 1).
+inline Vec3 kepler_position(double e, double t) {
+  double E = t;
+  for (int k = 0; k < 60; ++k) E -= (E - e * std::sin(E) - t) / (1.0 - e * std::cos(E));
+  return {std::cos(E) - e, std::sqrt(1.0 - e * e) * std::sin(E), 0.0};
 }
 
 }  // namespace partix::test

@@ -87,6 +87,14 @@ void read_simulation(Keys& r, SceneDesc& s) {
                                                           Range{Ias15Desc::kMinEpsilon, 1.0, false, false});
     t->finish();
   }
+  if (auto t = r.table("wh")) {
+    WhDesc& wh = s.system.integrator_options.wh;
+    wh.corrector = static_cast<int>(t->integer("corrector", wh.corrector, 0, 17));
+    if (!WhDesc::valid_corrector(wh.corrector))
+      t->fail("corrector", "expected one of 0, 3, 5, 7, 11, 17 (the orders of the symplectic correctors), got " +
+                               std::to_string(wh.corrector));
+    t->finish();
+  }
   read_neighbor_keys(r, s);
   r.finish();
 }

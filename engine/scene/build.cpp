@@ -179,6 +179,10 @@ std::unique_ptr<System> build_system(const SceneDesc& s) {
   }
   for (const ColliderDesc& c : s.colliders) sys->add_collider(c.build());
   for (const EmitterDesc& e : s.emitters) sys->add_emitter(e);
+  if (s.system.integrator == "wh" && !sys->kepler_part().any())
+    sys->add_warning(
+        "integrator 'wh' finds no Kepler part to drift exactly (a [[forces]] of type \"gravity\" or an unsoftened "
+        "\"central\" attractor): its drift is a straight line and the map is leapfrog");
   prepare_spatial(*sys);
   return sys;
 }

@@ -30,10 +30,10 @@ void System::add_kernel(std::unique_ptr<ForceKernel> k) {
                      desc_.integrator + "' needs; choose an explicit, symplectic or adaptive integrator");
   const KernelNeeds needs = k->needs();
   if (needs.spin) {
-    if (desc_.integrator == "boris")
-      throw SceneError("force kernel '" + std::string(k->name()) +
-                       "' applies torques, which integrator 'boris' does not integrate; choose an explicit, "
-                       "symplectic or adaptive integrator");
+    if (desc_.integrator == "boris" || desc_.integrator == "wh")
+      throw SceneError("force kernel '" + std::string(k->name()) + "' applies torques, which integrator '" +
+                       desc_.integrator +
+                       "' does not integrate; choose an explicit, symplectic or adaptive integrator");
     store_.enable_spin();
   }
   store_.allocate(needs.attributes);
@@ -495,6 +495,30 @@ std::string_view System::missing_jacobian() const {
   for (const auto& k : kernels_)
     if (!k->has_jacobian()) return k->name();
   return {};
+}
+
+KeplerPart System::kepler_part() const {
+  // At most one kernel of each kind: pair gravity and a fixed mass may
+  // both be present (the map drifts about the fixed mass then, and the
+  // pair forces go into its kicks).
+  KeplerPart out;
+  std::string_view pair, fixed;
+  for (const auto& k : kernels_) {
+    const KeplerPart p = k->kepler_part();
+    std::string_view& owner = p.fixed_gm > 0.0 ? fixed : pair;
+    if (!p.any()) continue;
+    if (!owner.empty())
+      throw std::invalid_argument("kernels '" + std::string(owner) + "' and '" + std::string(k->name()) +
+                                  "' both have a Kepler part: the Wisdom-Holman map drifts about one");
+    owner = k->name();
+    if (p.fixed_gm > 0.0) {
+      out.fixed_gm = p.fixed_gm;
+      out.centre = p.centre;
+    } else {
+      out.G = p.G;
+    }
+  }
+  return out;
 }
 
 void System::masses(double* m) const {

@@ -128,6 +128,10 @@ class System final : public Derivatives {
                         double* out) override;
   std::string_view missing_jacobian() const override;
   void masses(double* m) const override;
+  std::size_t particles() const override { return store_.size(); }
+  /// The kernels' Kepler parts: one kernel's, or none (throws
+  /// std::invalid_argument when two kernels both claim one).
+  KeplerPart kepler_part() const override;
   void filter_constrained(double* u) const override;
   /// Accepted and rejected steps, derivative evaluations, solver iterations.
   StepCounters counters() const;

@@ -25,6 +25,11 @@ class CentralAttractor final : public ForceKernel {
   bool has_potential() const override { return true; }
   double potential(const ForceState& s) const override;
   bool particle_energies(const ForceState& s, double* e) const override;
+  /// Unsoftened, it is the Kepler part a Wisdom-Holman map drifts exactly.
+  KeplerPart kepler_part() const override {
+    if (d_.softening != 0.0) return {};
+    return {.fixed_gm = d_.gm, .centre = {d_.center.x, d_.center.y, d_.center.z}};
+  }
 
  private:
   CentralAttractorDesc d_;

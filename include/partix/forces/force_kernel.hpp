@@ -21,6 +21,7 @@
 
 #include "partix/core/attributes.hpp"
 #include "partix/core/particle_store.hpp"
+#include "partix/forces/kepler_part.hpp"
 #include "partix/spatial/neighbor_types.hpp"
 
 namespace partix {
@@ -154,6 +155,9 @@ class ForceKernel {
   /// The fastest motion this kernel can drive, for kernels whose Jacobian
   /// does not tell (the advisor measures those that have one); none: no hint.
   virtual std::optional<FrequencyHint> frequency_hint(const ForceState& /*s*/) const { return std::nullopt; }
+  /// The unsoftened Newtonian gravity this kernel computes, for the
+  /// Wisdom-Holman map (Derivatives::kepler_part); none by default.
+  virtual KeplerPart kepler_part() const { return {}; }
   /// Extra named diagnostics of the state (columns of diagnostics.csv).
   virtual void measures(const ForceState& /*s*/, std::vector<std::pair<std::string, double>>& /*out*/) const {}
 };

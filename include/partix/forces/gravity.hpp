@@ -51,6 +51,7 @@ class DirectGravity final : public ForceKernel {
   void potentials(const ForceState& s, double* phi) const;
   bool particle_energies(const ForceState& s, double* e) const override;
   std::optional<FrequencyHint> frequency_hint(const ForceState& s) const override;
+  KeplerPart kepler_part() const override { return {.G = d_.G}; }
   const GravityDesc& desc() const { return d_; }
 
  private:
@@ -79,6 +80,7 @@ class BarnesHutGravity final : public ForceKernel {
   void potentials(const ForceState& s, double* phi) const;
   bool particle_energies(const ForceState& s, double* e) const override;
   std::optional<FrequencyHint> frequency_hint(const ForceState& s) const override;
+  KeplerPart kepler_part() const override { return {.G = d_.G}; }
   const GravityDesc& desc() const { return d_; }
   const GravityStats& stats() const { return stats_; }
 

@@ -11,6 +11,8 @@
 #include <string_view>
 #include <vector>
 
+#include "partix/forces/kepler_part.hpp"
+
 namespace partix {
 
 /// What the integrator may ask of the system.
@@ -38,6 +40,13 @@ class Derivatives {
   /// Zeroes the components of u that belong to constrained particles: the
   /// filter S of Baraff & Witkin's modified conjugate gradient.
   virtual void filter_constrained(double* /*u*/) const {}
+
+  /// The particles in the block: slots from here to stride are padding.
+  /// 0: every slot is a particle.
+  virtual std::size_t particles() const { return 0; }
+  /// For the Wisdom-Holman map: the Keplerian part of the forces, which it
+  /// drifts exactly and takes out of the kicks.
+  virtual KeplerPart kepler_part() const { return {}; }
 
   /// For the Boris pusher: writes into a the accelerations of every force
   /// but the magnetic part (q/m) v x B, and into omega (3*stride) the gyro

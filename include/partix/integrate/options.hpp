@@ -55,10 +55,22 @@ struct Ias15Desc {
   static constexpr double kMinEpsilon = 1e-12;
 };
 
+/// The Wisdom-Holman map's settings ([simulation.wh]).
+struct WhDesc {
+  /// Order of the symplectic corrector (Wisdom, Holman & Touma 1996): 0
+  /// (none), 3, 5, 7, 11 or 17. A corrector of order k makes the error of
+  /// a nearly Keplerian system O(eps dt^k + eps^2 dt^2), eps the ratio of
+  /// the interaction to the Kepler forces; it costs 2 (k - 1) more evaluations
+  /// per step, as every step's state is an output here.
+  int corrector = 0;
+  static bool valid_corrector(int k) { return k == 0 || k == 3 || k == 5 || k == 7 || k == 11 || k == 17; }
+};
+
 struct IntegratorOptions {
   AdaptiveDesc adaptive{};
   ImplicitDesc implicit{};
   Ias15Desc ias15{};
+  WhDesc wh{};
 };
 
 }  // namespace partix

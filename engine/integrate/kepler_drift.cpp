@@ -1,0 +1,127 @@
+#include "kepler_drift.hpp"
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace partix::detail {
+namespace {
+
+struct Stumpff {
+  double c0, c1, c2, c3;
+};
+
+// c_k(z) = sum_j (-z)^j / (2j + k)!. The series converges fast for
+// |z| <= 0.1; larger arguments are quartered until they get there and the
+// values brought back by the quadrupling formulas (Danby), which keeps full
+// precision where cos and sin of sqrt(z) would cancel.
+Stumpff stumpff(double z) {
+  int quarterings = 0;
+  while (std::abs(z) > 0.1) {
+    z *= 0.25;
+    ++quarterings;
+  }
+  const double c2 =
+      (1.0 - z / 12.0 *
+                 (1.0 - z / 30.0 *
+                            (1.0 - z / 56.0 *
+                                       (1.0 - z / 90.0 * (1.0 - z / 132.0 * (1.0 - z / 182.0 * (1.0 - z / 240.0))))))) /
+      2.0;
+  const double c3 =
+      (1.0 -
+       z / 20.0 *
+           (1.0 -
+            z / 42.0 *
+                (1.0 - z / 72.0 * (1.0 - z / 110.0 * (1.0 - z / 156.0 * (1.0 - z / 210.0 * (1.0 - z / 272.0))))))) /
+      6.0;
+  Stumpff s{1.0 - z * c2, 1.0 - z * c3, c2, c3};
+  for (int k = 0; k < quarterings; ++k) {
+    const Stumpff q = s;
+    s.c3 = 0.25 * (q.c2 + q.c0 * q.c3);
+    s.c2 = 0.5 * q.c1 * q.c1;
+    s.c1 = q.c0 * q.c1;
+    s.c0 = 2.0 * q.c0 * q.c0 - 1.0;
+  }
+  return s;
+}
+
+// The universal functions G_k(beta, X) = X^k c_k(beta X^2).
+struct Universal {
+  double g0, g1, g2, g3;
+};
+Universal universal(double beta, double x) {
+  const Stumpff s = stumpff(beta * x * x);
+  return {s.c0, x * s.c1, x * x * s.c2, x * x * x * s.c3};
+}
+
+}  // namespace
+
+int kepler_drift(double mu, double dt, std::array<double, 3>& r, std::array<double, 3>& v) {
+  if (dt == 0.0) return 0;
+  if (!(mu > 0.0)) {
+    for (int c = 0; c < 3; ++c) r[c] += dt * v[c];
+    return 0;
+  }
+  const double r0 = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+  const double v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+  const double eta0 = r[0] * v[0] + r[1] * v[1] + r[2] * v[2];
+  const double beta = 2.0 * mu / r0 - v2;  // mu / a: positive on a bound orbit
+  const double zeta0 = mu - beta * r0;
+  // Whole periods of a bound orbit are the identity.
+  if (beta > 0.0) {
+    const double period = 2.0 * std::numbers::pi * mu / (beta * std::sqrt(beta));
+    if (std::abs(dt) > period) dt = std::fmod(dt, period);
+  }
+  // Kepler's equation in X, f(X) = r0 G1 + eta0 G2 + mu G3 - dt, rises
+  // monotonically (f' = r > 0), so a bracket [lo, hi] keeps every iterate
+  // honest. One orbit of an ellipse is X = 2 pi / sqrt(beta).
+  double lo = 0.0, hi = 0.0;
+  auto f_at = [&](double x) {
+    const Universal g = universal(beta, x);
+    return r0 * g.g1 + eta0 * g.g2 + mu * g.g3 - dt;
+  };
+  const double sign = dt > 0.0 ? 1.0 : -1.0;
+  double far = beta > 0.0 ? sign * 2.0 * std::numbers::pi / std::sqrt(beta) : 2.0 * dt / r0;
+  if (!(beta > 0.0))
+    for (int k = 0; k < 200 && sign * f_at(far) < 0.0; ++k) far *= 2.0;
+  (dt > 0.0 ? hi : lo) = far;
+  // Start from the expansion of r(t) about t = 0.
+  double x = dt / r0 - eta0 * dt * dt / (2.0 * r0 * r0 * r0);
+  if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
+  int it = 0;
+  for (; it < 100; ++it) {
+    const Universal g = universal(beta, x);
+    const double f = r0 * g.g1 + eta0 * g.g2 + mu * g.g3 - dt;
+    if (f == 0.0) break;
+    (f < 0.0 ? lo : hi) = x;
+    const double fp = r0 * g.g0 + eta0 * g.g1 + mu * g.g2;
+    const double fpp = eta0 * g.g0 + zeta0 * g.g1;
+    // Laguerre's step (n = 5; Conway 1986): converges from far away where
+    // Newton's overshoots on eccentric orbits.
+    const double root = std::sqrt(std::abs(16.0 * fp * fp - 20.0 * f * fpp));
+    double next = x - 5.0 * f / (fp + (fp >= 0.0 ? root : -root));
+    // Past twice the time asked for (on a hyperbola f grows as e^X, and
+    // Laguerre's steps there are O(1)), or out of the bracket: bisect.
+    if (!(next > lo && next < hi) || !(std::abs(f) <= std::abs(dt))) next = 0.5 * (lo + hi);
+    const bool done = std::abs(next - x) <= 4.0 * std::numeric_limits<double>::epsilon() * std::abs(next);
+    x = next;
+    if (done || lo == hi) break;
+  }
+  const Universal g = universal(beta, x);
+  const double rn = r0 * g.g0 + eta0 * g.g1 + mu * g.g2;
+  // The Lagrange coefficients, less one where they are near one, so that
+  // a short drift adds a small change to (r, v) instead of rounding the
+  // whole of f r and gd v: new (r, v) = (f r + g v, fd r + gd v).
+  const double f_1 = -mu * g.g2 / r0;
+  const double gg = r0 * g.g1 + eta0 * g.g2;
+  const double fd = -mu * g.g1 / (r0 * rn);
+  const double gd_1 = -mu * g.g2 / rn;
+  for (int c = 0; c < 3; ++c) {
+    const double rc = r[c], vc = v[c];
+    r[c] += f_1 * rc + gg * vc;
+    v[c] += fd * rc + gd_1 * vc;
+  }
+  return it + 1;
+}
+
+}  // namespace partix::detail
