@@ -13,3 +13,5 @@ foreach(name IN LISTS PARTIX_BENCHMARKS)
     set_tests_properties(smoke.${name} PROPERTIES ENVIRONMENT PARTIX_BENCH_TINY=1 LABELS bench)
   endif()
 endforeach()
+# The work-precision study reads the Solar System from its shipped scene.
+target_compile_definitions(bench_work_precision PRIVATE PARTIX_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")

@@ -45,9 +45,13 @@ struct Point {
 
 bool adaptive(const std::string& m) { return is_adaptive_integrator(m); }
 
+// "wh-c11": wh with the corrector of order 11.
+std::string integrator_of(const std::string& method) { return method.rfind("wh-c", 0) == 0 ? "wh" : method; }
+
 std::unique_ptr<System> make(const Problem& p, const std::string& method, double param) {
   SceneDesc s = p.scene();
-  s.system.integrator = method;
+  s.system.integrator = integrator_of(method);
+  if (method.rfind("wh-c", 0) == 0) s.system.integrator_options.wh.corrector = std::stoi(method.substr(4));
   s.system.dt = adaptive(method) ? p.T / 100 : param;
   s.system.integrator_options.adaptive.rtol = param;
   s.system.integrator_options.adaptive.atol = param * p.length;
@@ -177,17 +181,29 @@ int main(int argc, char** argv) {
   const std::vector<std::string> fixed = {"euler", "semi-implicit-euler", "midpoint", "rk4", "leapfrog", "yoshida4",
                                           "sb3a",  "blanes-moan6"};
   const std::vector<std::string> adaptive_methods = {"bs32", "dopri5", "doubling", "ias15"};
-  std::vector<Problem> problems = {oscillator_problem(),   kepler_problem(0.5, 1),  kepler_problem(0.5, 10),
-                                   kepler_problem(0.9, 1), kepler_problem(0.9, 10), arenstorf_problem(),
-                                   stiff_chain_problem(),  plummer_problem()};
+  std::vector<Problem> problems = {oscillator_problem(),        kepler_problem(0.5, 1),  kepler_problem(0.5, 10),
+                                   kepler_problem(0.9, 1),      kepler_problem(0.9, 10), kepler_problem(0.99, 10),
+                                   arenstorf_problem(),         stiff_chain_problem(),   plummer_problem(),
+                                   outer_solar_system_problem()};
+  // The Solar System and the most eccentric orbit: the methods a
+  // planetary dynamicist compares (REBOUND's are measured beside them);
+  // the other Kepler problems: every method, wh among them.
+  auto planetary = [](const Problem& p) {
+    return p.name == "outer_solar_system" || p.name.rfind("kepler_e0.99", 0) == 0;
+  };
+  const std::vector<std::string> planetary_fixed = {"leapfrog", "yoshida4", "sb3a", "blanes-moan6", "wh", "wh-c11"};
+  const std::vector<std::string> planetary_adaptive = {"dopri5", "ias15"};
   const char* only = std::getenv("PARTIX_WP_ONLY");  // a problem-name prefix, to rerun one problem
   for (const Problem& p : problems) {
     if (only && p.name.rfind(only, 0) != 0) continue;
     std::fprintf(stderr, "%s\n", p.name.c_str());
-    for (const auto& m : fixed) sweep_fixed(f, p, m, cfg);
+    const bool planet = planetary(p);
+    for (const auto& m : planet ? planetary_fixed : fixed) sweep_fixed(f, p, m, cfg);
+    if (!planet && p.name.rfind("kepler", 0) == 0)
+      for (const char* m : {"wh", "wh-c11"}) sweep_fixed(f, p, m, cfg);
     // Backward Euler where its Jacobians exist (not the bench-local kernel).
     if (p.name == "oscillator" || p.name == "stiff_chain") sweep_fixed(f, p, "backward-euler", cfg);
-    for (const auto& m : adaptive_methods) sweep_adaptive(f, p, m, cfg);
+    for (const auto& m : planet ? planetary_adaptive : adaptive_methods) sweep_adaptive(f, p, m, cfg);
     if (p.name.rfind("kepler", 0) == 0) odeint_peer(f, p, cfg.tiny, cfg.min_total_s);
   }
   std::fclose(f);

@@ -1,12 +1,14 @@
 #!/usr/bin/python3
 """Plots of the integrator study (optional: needs python3-matplotlib).
 
-  plot_work_precision.py work_precision.csv work_precision.png [energy_drift.csv energy_drift.png]
+  plot_work_precision.py work_precision.csv [peer.csv ...] --out DIR [--energy energy_drift.csv]
   plot_work_precision.py --summary work_precision.csv PROBLEM MEASURE TARGET_ERROR BASELINE_METHOD
 
-Work-precision: one panel per (problem, error measure), log error against
-log wall time (the minimum over repetitions), one curve per method; the
-Boost.Odeint peer dashed. Energy drift: |dE/E| against time over the long
+Work-precision: DIR/wp_PROBLEM.png for each problem, one panel per error
+measure, log error against log wall time (the minimum over repetitions),
+one curve per method with its own colour, marker and line style; the
+peers (Boost.Odeint, REBOUND rows in further CSVs of the same columns)
+dashed. Energy drift: |dE/E| against time over the long
 Kepler run, with Brouwer's eps*sqrt(steps) reference line.
 """
 import csv
@@ -58,41 +60,75 @@ def summary(path, problem, measure, target, baseline):
             print(f"| {m} | {c * 1e3:.3g} ms | {c / base:.2f} |" if base else f"| {m} | {c * 1e3:.3g} ms | |")
 
 
-def work_precision(path, png):
-    need_matplotlib()
+# Axis labels with units, by error measure (the Solar System in AU).
+MEASURE_LABELS = {
+    "position_error": "final position error [length]",
+    "max_energy_error": "max |ΔE/E| over the run",
+    "global_error": "final phase-space error [length]",
+    "final_point_error": "final position error [length]",
+    "reference_error": "error / amplitude",
+}
+PROBLEM_UNITS = {"outer_solar_system": "AU"}
+PEER_STYLE = {"odeint": "--", "rebound": "--"}
+PARTIX_STYLES = ["-", "-.", ":"]
+MARKERS = ["o", "s", "^", "v", "D", "P", "X", "*", "<", ">"]
+
+
+def read_curves(paths):
     curves = defaultdict(lambda: defaultdict(list))
     peers = {}
-    for row in csv.DictReader(open(path)):
-        err, wall = float(row["error"]), float(row["wall_min_s"])
-        if not (err > 0 and wall > 0) or err != err or err > 1e3:
-            continue  # unstable runs and exact zeros do not go on a log plot
-        curves[(row["problem"], row["measure"])][row["method"]].append((wall, err))
-        peers[row["method"]] = row["peer"]
-    panels = sorted(curves, key=lambda k: (list(dict.fromkeys(p for p, _ in curves)).index(k[0]), k[1]))
-    cols = 3
-    rows = (len(panels) + cols - 1) // cols
-    fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 3.6 * rows), squeeze=False)
-    methods = sorted(peers)
+    order = []
+    for path in paths:
+        for row in csv.DictReader(open(path)):
+            err, wall = float(row["error"]), float(row["wall_min_s"])
+            if row["problem"] not in order:
+                order.append(row["problem"])
+            if not (err > 0 and wall > 0) or err != err or err > 1e3:
+                continue  # unstable runs and exact zeros do not go on a log plot
+            curves[row["problem"]][(row["measure"], row["method"])].append((wall, err))
+            peers[row["method"]] = row["peer"]
+    return curves, peers, order
+
+
+def work_precision(paths, out_dir):
+    """One figure per problem, its error measures side by side."""
+    need_matplotlib()
+    import os
+    curves, peers, order = read_curves(paths)
+    methods = sorted(peers, key=lambda m: (peers[m] != "partix", m))
     colours = {m: plt.cm.tab20(i % 20) for i, m in enumerate(methods)}
-    for ax, key in zip(axes.flat, panels):
-        for m, pts in sorted(curves[key].items()):
-            pts.sort()
-            ax.loglog([p[0] for p in pts], [p[1] for p in pts], "--" if peers[m] == "odeint" else "-",
-                      marker=".", ms=3, lw=1, color=colours[m], label=m)
-        ax.set_title(f"{key[0]}: {key[1]}", fontsize=9)
-        ax.set_xlabel("wall time [s]", fontsize=8)
-        ax.set_ylabel("error", fontsize=8)
-        ax.tick_params(labelsize=7)
-        ax.grid(True, which="major", lw=0.3)
-    for ax in list(axes.flat)[len(panels):]:
-        ax.axis("off")
-    handles = {}
-    for ax in axes.flat:
-        for h, l in zip(*ax.get_legend_handles_labels()):
-            handles.setdefault(l, h)
-    fig.legend(handles.values(), handles.keys(), loc="lower right", fontsize=8, ncol=2)
-    fig.tight_layout()
-    fig.savefig(png, dpi=58)
+    styles = {}
+    for i, m in enumerate(methods):
+        styles[m] = PEER_STYLE.get(peers[m], PARTIX_STYLES[i % len(PARTIX_STYLES)])
+    written = []
+    for problem in order:
+        if problem not in curves:
+            continue
+        measures = list(dict.fromkeys(k[0] for k in curves[problem]))
+        fig, axes = plt.subplots(1, len(measures), figsize=(6.4 * len(measures), 4.8), squeeze=False)
+        for ax, measure in zip(axes.flat, measures):
+            for (ms, m), pts in sorted(curves[problem].items(), key=lambda kv: methods.index(kv[0][1])):
+                if ms != measure:
+                    continue
+                pts.sort()
+                label = m if peers[m] == "partix" else f"{m} ({peers[m]})" if not m.startswith(peers[m]) else m
+                ax.loglog([p[0] for p in pts], [p[1] for p in pts], styles[m], marker=MARKERS[methods.index(m) % 10],
+                          ms=4, lw=1.4, color=colours[m], label=label)
+            ylabel = MEASURE_LABELS.get(measure, measure)
+            if problem in PROBLEM_UNITS:
+                ylabel = ylabel.replace("[length]", f"[{PROBLEM_UNITS[problem]}]")
+            ax.set_xlabel("wall time per run [s]", fontsize=12)
+            ax.set_ylabel(ylabel, fontsize=12)
+            ax.tick_params(labelsize=11)
+            ax.grid(True, which="major", lw=0.4)
+        axes.flat[0].legend(fontsize=9, ncol=2, loc="best")
+        fig.suptitle(f"{problem}: lower is more accurate, left is faster (peers dashed)", fontsize=13)
+        fig.tight_layout()
+        png = os.path.join(out_dir, f"wp_{problem}.png")
+        fig.savefig(png, dpi=72)
+        plt.close(fig)
+        written.append(png)
+    print("\n".join(written))
 
 
 def energy_drift(path, png):
@@ -117,11 +153,22 @@ def energy_drift(path, png):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) == 7 and sys.argv[1] == "--summary":
-        summary(sys.argv[2], sys.argv[3], sys.argv[4], float(sys.argv[5]), sys.argv[6])
+    args = sys.argv[1:]
+    if len(args) == 6 and args[0] == "--summary":
+        summary(args[1], args[2], args[3], float(args[4]), args[5])
         sys.exit(0)
-    if len(sys.argv) < 3:
+    if "--out" not in args or args.index("--out") + 1 >= len(args):
         sys.exit(__doc__)
-    work_precision(sys.argv[1], sys.argv[2])
-    if len(sys.argv) >= 5:
-        energy_drift(sys.argv[3], sys.argv[4])
+    k = args.index("--out")
+    out_dir = args[k + 1]
+    rest = args[:k] + args[k + 2:]
+    energy = None
+    if "--energy" in rest:
+        j = rest.index("--energy")
+        energy = rest[j + 1]
+        rest = rest[:j] + rest[j + 2:]
+    if not rest:
+        sys.exit(__doc__)
+    work_precision(rest, out_dir)
+    if energy:
+        energy_drift(energy, out_dir + "/energy_drift.png")

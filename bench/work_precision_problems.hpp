@@ -2,6 +2,7 @@
 // The problems of the work-precision study: scene, end time, analytic (or
 // exact modal) answer and error measures. Shared by bench_work_precision
 // and the odeint peer in it.
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <numbers>
@@ -11,6 +12,7 @@
 #include "../tests/integrator_scenes.hpp"
 #include "../tests/test_util.hpp"
 #include "partix/partix_scene.hpp"
+#include "partix/scene/loader.hpp"
 
 namespace partix::bench {
 
@@ -66,8 +68,9 @@ inline Problem oscillator_problem() {
 
 inline Problem kepler_problem(double e, int orbits) {
   Problem p;
-  p.name =
-      "kepler_e" + std::to_string(e).substr(0, 3) + "_" + std::to_string(orbits) + "orbit" + (orbits > 1 ? "s" : "");
+  std::string ecc = std::to_string(e);  // "0.990000" -> "0.99"
+  ecc.erase(ecc.find_last_not_of('0') + 1);
+  p.name = "kepler_e" + ecc + "_" + std::to_string(orbits) + "orbit" + (orbits > 1 ? "s" : "");
   p.T = 2.0 * std::numbers::pi * orbits;
   p.track_energy = true;
   p.measures = {"position_error", "max_energy_error"};
@@ -142,6 +145,45 @@ inline Problem plummer_problem() {
     return s;
   };
   p.errors = [](const System&, double max_de) { return std::vector<double>{max_de}; };
+  return p;
+}
+
+// The outer Solar System of scenes/outer_solar_system.toml over 200,000
+// days (46 orbits of Jupiter): the measure is the largest distance of a
+// body from the reference at T, ias15 at its tightest epsilon (1e-12),
+// computed once in the run, and the largest |dE/E|.
+inline SceneDesc outer_solar_system_scene() {
+  return load_scene(std::string(PARTIX_SCENES_DIR) + "/outer_solar_system.toml");
+}
+inline const std::vector<Vec3>& outer_solar_system_reference(double T) {
+  static const std::vector<Vec3> ref = [T] {
+    SceneDesc s = outer_solar_system_scene();
+    s.system.integrator = "ias15";
+    s.system.dt = T / 100;
+    s.system.integrator_options.ias15.epsilon = Ias15Desc::kMinEpsilon;
+    auto sys = build_system(s);
+    while (sys->time() < T) sys->step_until(T);
+    std::vector<Vec3> x;
+    for (std::size_t i = 0; i < sys->store().size(); ++i) x.push_back({px(*sys, 0, i), px(*sys, 1, i), px(*sys, 2, i)});
+    return x;
+  }();
+  return ref;
+}
+inline Problem outer_solar_system_problem() {
+  Problem p;
+  p.name = "outer_solar_system";
+  p.T = 2e5;
+  p.length = 30.0;  // AU: Neptune's distance
+  p.track_energy = true;
+  p.measures = {"position_error", "max_energy_error"};
+  p.scene = [] { return outer_solar_system_scene(); };
+  p.errors = [T = p.T](const System& s, double max_de) {
+    const std::vector<Vec3>& ref = outer_solar_system_reference(T);
+    double e = 0.0;
+    for (std::size_t i = 0; i < ref.size(); ++i)
+      e = std::max(e, std::hypot(px(s, 0, i) - ref[i].x, px(s, 1, i) - ref[i].y, px(s, 2, i) - ref[i].z));
+    return std::vector<double>{e, max_de};
+  };
   return p;
 }
 

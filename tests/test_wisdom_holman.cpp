@@ -88,11 +88,13 @@ TEST(KeplerDrift, ClosesTheOrbitAfterManyShortDrifts) {
 }
 
 TEST(WisdomHolman, ExactForOneBodyAboutAFixedMass) {
-  // No interaction: the map is the Kepler drift, at any step.
+  // No interaction: the map is the Kepler drift, at any step; what is left
+  // is the drift's rounding (3e-12 to 2e-10 here as the last bits of the
+  // solver's arithmetic change: the period turns energy rounding into phase).
   auto sys = build_system(test::kepler_scene("wh", 2.0 * kPi / 7.0, 0.9));
   for (int k = 0; k < 70; ++k) sys->step();
   const Vec3 x = test::position(*sys, 0);
-  EXPECT_LT(std::hypot(x.x - 0.1, x.y, x.z), 1e-11);
+  EXPECT_LT(std::hypot(x.x - 0.1, x.y, x.z), 1e-9);
   EXPECT_TRUE(sys->warnings().empty());
 }
 

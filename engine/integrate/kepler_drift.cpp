@@ -21,19 +21,24 @@ Stumpff stumpff(double z) {
     z *= 0.25;
     ++quarterings;
   }
+  // Reciprocals (2j+3)(2j+4) and (2j+4)(2j+5) as products: the series is
+  // most of the drift's time, and division costs several multiplications.
+  constexpr double k12 = 1.0 / 12, k30 = 1.0 / 30, k56 = 1.0 / 56, k90 = 1.0 / 90, k132 = 1.0 / 132, k182 = 1.0 / 182,
+                   k240 = 1.0 / 240;
+  constexpr double k20 = 1.0 / 20, k42 = 1.0 / 42, k72 = 1.0 / 72, k110 = 1.0 / 110, k156 = 1.0 / 156, k210 = 1.0 / 210,
+                   k272 = 1.0 / 272;
   const double c2 =
-      (1.0 - z / 12.0 *
-                 (1.0 - z / 30.0 *
-                            (1.0 - z / 56.0 *
-                                       (1.0 - z / 90.0 * (1.0 - z / 132.0 * (1.0 - z / 182.0 * (1.0 - z / 240.0))))))) /
-      2.0;
-  const double c3 =
+      0.5 *
       (1.0 -
-       z / 20.0 *
+       z * k12 *
            (1.0 -
-            z / 42.0 *
-                (1.0 - z / 72.0 * (1.0 - z / 110.0 * (1.0 - z / 156.0 * (1.0 - z / 210.0 * (1.0 - z / 272.0))))))) /
-      6.0;
+            z * k30 * (1.0 - z * k56 * (1.0 - z * k90 * (1.0 - z * k132 * (1.0 - z * k182 * (1.0 - z * k240)))))));
+  const double c3 =
+      (1.0 / 6.0) *
+      (1.0 -
+       z * k20 *
+           (1.0 -
+            z * k42 * (1.0 - z * k72 * (1.0 - z * k110 * (1.0 - z * k156 * (1.0 - z * k210 * (1.0 - z * k272)))))));
   Stumpff s{1.0 - z * c2, 1.0 - z * c3, c2, c3};
   for (int k = 0; k < quarterings; ++k) {
     const Stumpff q = s;
@@ -68,26 +73,35 @@ int kepler_drift(double mu, double dt, std::array<double, 3>& r, std::array<doub
   const double beta = 2.0 * mu / r0 - v2;  // mu / a: positive on a bound orbit
   const double zeta0 = mu - beta * r0;
   // Whole periods of a bound orbit are the identity.
-  if (beta > 0.0) {
-    const double period = 2.0 * std::numbers::pi * mu / (beta * std::sqrt(beta));
+  constexpr double k2pi = 2.0 * std::numbers::pi;
+  if (beta > 0.0 && dt * dt * beta * beta * beta > k2pi * k2pi * mu * mu) {
+    const double period = k2pi * mu / (beta * std::sqrt(beta));
     if (std::abs(dt) > period) dt = std::fmod(dt, period);
   }
   // Kepler's equation in X, f(X) = r0 G1 + eta0 G2 + mu G3 - dt, rises
   // monotonically (f' = r > 0), so a bracket [lo, hi] keeps every iterate
   // honest. One orbit of an ellipse is X = 2 pi / sqrt(beta).
-  double lo = 0.0, hi = 0.0;
+  // The far end of the bracket is found only when an iterate needs it.
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  double lo = dt > 0.0 ? 0.0 : -kInf, hi = dt > 0.0 ? kInf : 0.0;
   auto f_at = [&](double x) {
     const Universal g = universal(beta, x);
     return r0 * g.g1 + eta0 * g.g2 + mu * g.g3 - dt;
   };
   const double sign = dt > 0.0 ? 1.0 : -1.0;
-  double far = beta > 0.0 ? sign * 2.0 * std::numbers::pi / std::sqrt(beta) : 2.0 * dt / r0;
-  if (!(beta > 0.0))
-    for (int k = 0; k < 200 && sign * f_at(far) < 0.0; ++k) far *= 2.0;
-  (dt > 0.0 ? hi : lo) = far;
+  auto close_bracket = [&] {
+    if (std::isfinite(lo) && std::isfinite(hi)) return;
+    double far = beta > 0.0 ? sign * k2pi / std::sqrt(beta) : 2.0 * dt / r0;
+    if (!(beta > 0.0))
+      for (int k = 0; k < 200 && sign * f_at(far) < 0.0; ++k) far *= 2.0;
+    (dt > 0.0 ? hi : lo) = far;
+  };
   // Start from the expansion of r(t) about t = 0.
   double x = dt / r0 - eta0 * dt * dt / (2.0 * r0 * r0 * r0);
-  if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
+  if (!(x > lo && x < hi)) {
+    close_bracket();
+    if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
+  }
   int it = 0;
   for (; it < 100; ++it) {
     const Universal g = universal(beta, x);
@@ -102,8 +116,17 @@ int kepler_drift(double mu, double dt, std::array<double, 3>& r, std::array<doub
     double next = x - 5.0 * f / (fp + (fp >= 0.0 ? root : -root));
     // Past twice the time asked for (on a hyperbola f grows as e^X, and
     // Laguerre's steps there are O(1)), or out of the bracket: bisect.
-    if (!(next > lo && next < hi) || !(std::abs(f) <= std::abs(dt))) next = 0.5 * (lo + hi);
-    const bool done = std::abs(next - x) <= 4.0 * std::numeric_limits<double>::epsilon() * std::abs(next);
+    bool bisected = false;
+    if (!(next > lo && next < hi) || !(std::abs(f) <= std::abs(dt))) {
+      close_bracket();
+      next = 0.5 * (lo + hi);
+      bisected = true;
+    }
+    // Laguerre's iteration converges cubically: a correction of 1e-6
+    // leaves an error of order 1e-18, so the iterate after it is final
+    // (one evaluation fewer than waiting for a correction below rounding).
+    const double step = std::abs(next - x);
+    const bool done = step <= (bisected ? 4.0 * std::numeric_limits<double>::epsilon() : 1e-10) * std::abs(next);
     x = next;
     if (done || lo == hi) break;
   }
