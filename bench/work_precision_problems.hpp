@@ -150,7 +150,9 @@ inline Problem plummer_problem() {
 
 // The outer Solar System of scenes/outer_solar_system.toml over 200,000
 // days (46 orbits of Jupiter): the measure is the largest distance of a
-// body from the reference at T, ias15 at its tightest epsilon (1e-12),
+// body from the reference at T, ias15 at epsilon 1e-11 (within 1e-12 AU of
+// 1e-12 there, and at 1e-12 the step can collapse under other compiler
+// flags: the sanitizer build crawled),
 // computed once in the run, and the largest |dE/E|.
 inline SceneDesc outer_solar_system_scene() {
   return load_scene(std::string(PARTIX_SCENES_DIR) + "/outer_solar_system.toml");
@@ -160,7 +162,7 @@ inline const std::vector<Vec3>& outer_solar_system_reference(double T) {
     SceneDesc s = outer_solar_system_scene();
     s.system.integrator = "ias15";
     s.system.dt = T / 100;
-    s.system.integrator_options.ias15.epsilon = Ias15Desc::kMinEpsilon;
+    s.system.integrator_options.ias15.epsilon = 1e-11;
     auto sys = build_system(s);
     while (sys->time() < T) sys->step_until(T);
     std::vector<Vec3> x;

@@ -100,6 +100,23 @@ TEST(AccuracyGuard, WarnsAndReportsTheUnresolvedEncounter) {
   EXPECT_GT(e[8], 1.0);  // the step jumped further than the pair was apart: unresolved
 }
 
+TEST(AccuracyGuard, CoincidentBodiesAtZeroSofteningAreNamed) {
+  // Their pull on each other is undefined and left out: said at load, with
+  // both particles and the point; nothing said where softening defines it.
+  auto scene = [](double softening) {
+    SceneDesc s;
+    s.bodies.push_back({.position = {1, 2, 3}});
+    s.bodies.push_back({.position = {0, 0, 0}});
+    s.bodies.push_back({.position = {1, 2, 3}});
+    s.forces.push_back(GravityDesc{.solver = GravitySolver::Direct, .softening = softening});
+    return s;
+  };
+  auto sys = build_system(scene(0.0));
+  ASSERT_EQ(sys->warnings().size(), 1u);
+  EXPECT_HAS(sys->warnings()[0], "particles 0 and 2 at (1, 2, 3)");
+  EXPECT_TRUE(build_system(scene(0.01))->warnings().empty());
+}
+
 TEST(AccuracyGuard, SilentOnKepler) {
   const fs::path out = scratch("kepler_guard");
   const auto r = run_cli("run " + shipped_scene("kepler") + " --out " + out.string() + " --quiet");

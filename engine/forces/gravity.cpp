@@ -1,10 +1,15 @@
 // Self-gravity as a plug-in: the scene keys, and the solver they choose.
 #include "partix/forces/gravity.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include "partix/plugin/registry.hpp"
+#include "partix/system.hpp"
 
 namespace partix {
 
@@ -35,7 +40,41 @@ std::unique_ptr<ForceKernel> make_gravity(const GravityDesc& d) {
   return std::make_unique<BarnesHutGravity>(d);
 }
 
-std::unique_ptr<ForceKernel> GravityDesc::build(BuildContext&) const { return make_gravity(*this); }
+namespace {
+
+// Particles at one point have no defined pull on each other at zero
+// softening; the sums leave such pairs out, which the loader says aloud.
+void warn_coincident(System& sys) {
+  const ParticleStore& st = sys.store();
+  const std::size_t n = st.size(), stride = st.stride();
+  const double* x = st.vec(Attr::Position);
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  auto key = [&](std::size_t i) { return std::array<double, 3>{x[i], x[stride + i], x[2 * stride + i]}; };
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+  std::size_t pairs = 0, first = 0, second = 0;
+  for (std::size_t k = 1; k < n; ++k)
+    if (key(order[k]) == key(order[k - 1])) {
+      if (pairs++ == 0) {
+        first = std::min(order[k - 1], order[k]);
+        second = std::max(order[k - 1], order[k]);
+      }
+    }
+  if (pairs == 0) return;
+  const std::array<double, 3> at = key(first);
+  sys.add_warning(std::to_string(pairs) + " pair(s) of particles coincide (the first: particles " +
+                  std::to_string(first) + " and " + std::to_string(second) + " at (" + format_number(at[0]) + ", " +
+                  format_number(at[1]) + ", " + format_number(at[2]) +
+                  ")) and gravity has softening 0: their pull on each other is left out (give a softening, or "
+                  "separate them)");
+}
+
+}  // namespace
+
+std::unique_ptr<ForceKernel> GravityDesc::build(BuildContext& ctx) const {
+  if (!(softening > 0.0)) warn_coincident(ctx.system);
+  return make_gravity(*this);
+}
 
 }  // namespace partix
 

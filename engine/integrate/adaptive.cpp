@@ -91,8 +91,13 @@ int EmbeddedRk::order() const { return tab_.order; }
 
 std::vector<double> EmbeddedRk::state() const {
   std::vector<double> s;
-  ctl_->save(s);
+  state_into(s);
   return s;
+}
+
+void EmbeddedRk::state_into(std::vector<double>& out) const {
+  out.clear();
+  ctl_->save(out);
 }
 
 void EmbeddedRk::set_state(std::span<const double> s) { ctl_->load(s); }

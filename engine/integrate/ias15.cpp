@@ -212,12 +212,17 @@ StepResult Ias15::step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, do
 }
 
 std::vector<double> Ias15::state() const {
-  std::vector<double> out{dt_last_done_, static_cast<double>(len_)};
+  std::vector<double> out;
+  state_into(out);
+  return out;
+}
+
+void Ias15::state_into(std::vector<double>& out) const {
+  out.assign({dt_last_done_, static_cast<double>(len_)});
   for (const Series* s : {&b_, &e_, &br_, &er_})
     for (const auto& v : *s) out.insert(out.end(), v.begin(), v.end());
   out.insert(out.end(), csx_.begin(), csx_.end());
   out.insert(out.end(), csv_.begin(), csv_.end());
-  return out;
 }
 
 void Ias15::set_state(std::span<const double> s) {

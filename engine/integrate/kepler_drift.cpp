@@ -27,18 +27,29 @@ Stumpff stumpff(double z) {
                    k240 = 1.0 / 240;
   constexpr double k20 = 1.0 / 20, k42 = 1.0 / 42, k72 = 1.0 / 72, k110 = 1.0 / 110, k156 = 1.0 / 156, k210 = 1.0 / 210,
                    k272 = 1.0 / 272;
-  const double c2 =
-      0.5 *
-      (1.0 -
-       z * k12 *
-           (1.0 -
-            z * k30 * (1.0 - z * k56 * (1.0 - z * k90 * (1.0 - z * k132 * (1.0 - z * k182 * (1.0 - z * k240)))))));
-  const double c3 =
-      (1.0 / 6.0) *
-      (1.0 -
-       z * k20 *
-           (1.0 -
-            z * k42 * (1.0 - z * k72 * (1.0 - z * k110 * (1.0 - z * k156 * (1.0 - z * k210 * (1.0 - z * k272)))))));
+  // Only the terms that matter at this |z| (each term k is about
+  // 2 z^k / (2k + 2)! of the first): short drifts, the common case, need
+  // four instead of eight.
+  double c2, c3;
+  const double az = std::abs(z);
+  if (az < 1e-5) {
+    c2 = 0.5 * (1.0 - z * k12 * (1.0 - z * k30 * (1.0 - z * k56)));
+    c3 = (1.0 / 6.0) * (1.0 - z * k20 * (1.0 - z * k42 * (1.0 - z * k72)));
+  } else if (az < 1e-3) {
+    c2 = 0.5 * (1.0 - z * k12 * (1.0 - z * k30 * (1.0 - z * k56 * (1.0 - z * k90))));
+    c3 = (1.0 / 6.0) * (1.0 - z * k20 * (1.0 - z * k42 * (1.0 - z * k72 * (1.0 - z * k110))));
+  } else {
+    c2 = 0.5 *
+         (1.0 -
+          z * k12 *
+              (1.0 -
+               z * k30 * (1.0 - z * k56 * (1.0 - z * k90 * (1.0 - z * k132 * (1.0 - z * k182 * (1.0 - z * k240)))))));
+    c3 = (1.0 / 6.0) *
+         (1.0 -
+          z * k20 *
+              (1.0 -
+               z * k42 * (1.0 - z * k72 * (1.0 - z * k110 * (1.0 - z * k156 * (1.0 - z * k210 * (1.0 - z * k272)))))));
+  }
   Stumpff s{1.0 - z * c2, 1.0 - z * c3, c2, c3};
   for (int k = 0; k < quarterings; ++k) {
     const Stumpff q = s;
@@ -68,9 +79,10 @@ int kepler_drift(double mu, double dt, std::array<double, 3>& r, std::array<doub
     return 0;
   }
   const double r0 = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+  const double inv_r0 = 1.0 / r0;
   const double v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
   const double eta0 = r[0] * v[0] + r[1] * v[1] + r[2] * v[2];
-  const double beta = 2.0 * mu / r0 - v2;  // mu / a: positive on a bound orbit
+  const double beta = 2.0 * mu * inv_r0 - v2;  // mu / a: positive on a bound orbit
   const double zeta0 = mu - beta * r0;
   // Whole periods of a bound orbit are the identity.
   constexpr double k2pi = 2.0 * std::numbers::pi;
@@ -91,13 +103,17 @@ int kepler_drift(double mu, double dt, std::array<double, 3>& r, std::array<doub
   const double sign = dt > 0.0 ? 1.0 : -1.0;
   auto close_bracket = [&] {
     if (std::isfinite(lo) && std::isfinite(hi)) return;
-    double far = beta > 0.0 ? sign * k2pi / std::sqrt(beta) : 2.0 * dt / r0;
+    double far = beta > 0.0 ? sign * k2pi / std::sqrt(beta) : 2.0 * dt * inv_r0;
     if (!(beta > 0.0))
       for (int k = 0; k < 200 && sign * f_at(far) < 0.0; ++k) far *= 2.0;
     (dt > 0.0 ? hi : lo) = far;
   };
   // Start from the expansion of r(t) about t = 0.
-  double x = dt / r0 - eta0 * dt * dt / (2.0 * r0 * r0 * r0);
+  // Start from the series of X(t) (t = r0 X + eta0 X^2 / 2 + zeta0 X^3 / 6
+  // + ..., inverted): its error is O(dt^4), so a short drift converges in
+  // one step of a cubic iteration.
+  const double t_r0 = dt * inv_r0, w = t_r0 * inv_r0;
+  double x = t_r0 * (1.0 - 0.5 * eta0 * w + (3.0 * eta0 * eta0 - r0 * zeta0) * w * w * (1.0 / 6.0));
   if (!(x > lo && x < hi)) {
     close_bracket();
     if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
@@ -110,23 +126,32 @@ int kepler_drift(double mu, double dt, std::array<double, 3>& r, std::array<doub
     (f < 0.0 ? lo : hi) = x;
     const double fp = r0 * g.g0 + eta0 * g.g1 + mu * g.g2;
     const double fpp = eta0 * g.g0 + zeta0 * g.g1;
-    // Laguerre's step (n = 5; Conway 1986): converges from far away where
-    // Newton's overshoots on eccentric orbits.
-    const double root = std::sqrt(std::abs(16.0 * fp * fp - 20.0 * f * fpp));
-    double next = x - 5.0 * f / (fp + (fp >= 0.0 ? root : -root));
-    // Past twice the time asked for (on a hyperbola f grows as e^X, and
-    // Laguerre's steps there are O(1)), or out of the bracket: bisect.
+    // Halley's step (cubic, one division); where it leaves the bracket,
+    // Laguerre's (n = 5; Conway 1986), which converges from far away where
+    // Newton's and Halley's overshoot on eccentric orbits.
+    double next = x - 2.0 * f * fp / (2.0 * fp * fp - f * fpp);
+    if (!(next > lo && next < hi)) {
+      const double root = std::sqrt(std::abs(16.0 * fp * fp - 20.0 * f * fpp));
+      next = x - 5.0 * f / (fp + (fp >= 0.0 ? root : -root));
+    }
     bool bisected = false;
     if (!(next > lo && next < hi) || !(std::abs(f) <= std::abs(dt))) {
       close_bracket();
       next = 0.5 * (lo + hi);
       bisected = true;
     }
-    // Laguerre's iteration converges cubically: a correction of 1e-6
-    // leaves an error of order 1e-18, so the iterate after it is final
-    // (one evaluation fewer than waiting for a correction below rounding).
+    // Both iterations converge cubically: near the root the error left
+    // after a step d is about C d^3, C = (f''/2f')^2 - f'''/6f' (Halley's
+    // constant), and once that is below rounding the new iterate is final,
+    // one evaluation fewer than waiting for a step below rounding. The
+    // estimate holds only near the root (d under 1e-3 of X).
     const double step = std::abs(next - x);
-    const bool done = step <= (bisected ? 4.0 * std::numeric_limits<double>::epsilon() : 1e-10) * std::abs(next);
+    const double fppp = zeta0 * g.g0 - beta * eta0 * g.g1;
+    const double k = fpp / (2.0 * fp);
+    const double c = std::abs(k * k - fppp / (6.0 * fp));
+    const double eps = std::numeric_limits<double>::epsilon();
+    const bool done = bisected ? step <= 4.0 * eps * std::abs(next)
+                               : step <= 1e-3 * std::abs(next) && 10.0 * c * step * step * step <= eps * std::abs(next);
     x = next;
     if (done || lo == hi) break;
   }
@@ -135,10 +160,11 @@ int kepler_drift(double mu, double dt, std::array<double, 3>& r, std::array<doub
   // The Lagrange coefficients, less one where they are near one, so that
   // a short drift adds a small change to (r, v) instead of rounding the
   // whole of f r and gd v: new (r, v) = (f r + g v, fd r + gd v).
-  const double f_1 = -mu * g.g2 / r0;
+  const double inv_rn = 1.0 / rn;
+  const double f_1 = -mu * g.g2 * inv_r0;
   const double gg = r0 * g.g1 + eta0 * g.g2;
-  const double fd = -mu * g.g1 / (r0 * rn);
-  const double gd_1 = -mu * g.g2 / rn;
+  const double fd = -mu * g.g1 * inv_r0 * inv_rn;
+  const double gd_1 = -mu * g.g2 * inv_rn;
   for (int c = 0; c < 3; ++c) {
     const double rc = r[c], vc = v[c];
     r[c] += f_1 * rc + gg * vc;

@@ -278,21 +278,21 @@ StepResult WisdomHolman::step(PhaseSpace& s, bool /*a_valid*/, Derivatives& d, d
 }
 
 std::vector<double> WisdomHolman::state() const {
-  if (w_.empty()) return {};
-  std::vector<double> out{static_cast<double>(n_),
-                          static_cast<double>(stride_),
-                          dt_,
-                          kepler_.G,
-                          kepler_.fixed_gm,
-                          kepler_.centre[0],
-                          kepler_.centre[1],
-                          kepler_.centre[2]};
+  std::vector<double> out;
+  state_into(out);
+  return out;
+}
+
+void WisdomHolman::state_into(std::vector<double>& out) const {
+  out.clear();
+  if (w_.empty()) return;
+  out.assign({static_cast<double>(n_), static_cast<double>(stride_), dt_, kepler_.G, kepler_.fixed_gm,
+              kepler_.centre[0], kepler_.centre[1], kepler_.centre[2]});
   for (std::size_t j = 0; j < n_; ++j) out.push_back(static_cast<double>(slot_[j]));
   out.insert(out.end(), m_.begin(), m_.end());
   out.insert(out.end(), interior_.begin(), interior_.end());
   out.insert(out.end(), w_.begin(), w_.end());
   out.insert(out.end(), out_.begin(), out_.end());
-  return out;
 }
 
 void WisdomHolman::set_state(std::span<const double> s) {

@@ -76,10 +76,14 @@ struct System::SavePoint {
   std::vector<double> integrator;
 };
 
-System::SavePoint System::save_point() const {
-  SavePoint p{store_.size(), store_.next_id(), desc_.dt, {}, integrator_->state()};
+void System::save_point(SavePoint& p) const {
+  // Into the same buffers each step: no allocation once they have grown.
+  p.size = store_.size();
+  p.next_id = store_.next_id();
+  p.dt = desc_.dt;
+  p.carries.clear();
   for (const Emitter& e : emitters_) p.carries.push_back(e.carry());
-  return p;
+  integrator_->state_into(p.integrator);
 }
 
 SystemState System::save_state() const {
@@ -159,7 +163,9 @@ void System::step_until(double t_limit) {
   in_arena([&] {
     {
       ScopedTimer whole(profile_, "step");
-      const SavePoint before = save_point();
+      if (!before_) before_ = std::make_unique<SavePoint>();
+      const SavePoint& before = *before_;
+      save_point(*before_);
       try {
         emit(h);
         rebuild();

@@ -190,7 +190,7 @@ class System final : public Derivatives {
   template <class F>
   void in_arena(F&& f) const;
   struct SavePoint;
-  SavePoint save_point() const;
+  void save_point(SavePoint& p) const;
   void roll_back(const SavePoint& p);
   void plan_octree();
   void build_octree(const double* x) const;
@@ -216,6 +216,7 @@ class System final : public Derivatives {
   std::vector<std::function<void(System&)>> observers_{};
   std::vector<std::string> warnings_{};
   std::unique_ptr<Integrator> integrator_;
+  std::unique_ptr<SavePoint> before_;  ///< what a failed step restores, kept between steps for its buffers
   std::unique_ptr<oneapi::tbb::task_arena> own_arena_;
   oneapi::tbb::task_arena* host_arena_ = nullptr;
   mutable Profile profile_;  ///< timing is not state: const evaluations record too

@@ -30,6 +30,7 @@ class EmbeddedRk final : public Integrator {
   StepResult step(PhaseSpace& s, bool a_valid, Derivatives& d, double t, double dt) override;
   StepCounters counters() const override { return counters_; }
   std::vector<double> state() const override;
+  void state_into(std::vector<double>& out) const override;
   void set_state(std::span<const double> s) override;
 
  private:

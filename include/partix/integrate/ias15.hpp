@@ -28,6 +28,7 @@ class Ias15 final : public Integrator {
   /// The predicted series, the last accepted one and the compensation
   /// terms: a resumed run continues with the same bits.
   std::vector<double> state() const override;
+  void state_into(std::vector<double>& out) const override;
   void set_state(std::span<const double> s) override;
 
  private:

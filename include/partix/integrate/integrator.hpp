@@ -114,6 +114,10 @@ class Integrator {
   /// a failed step can be undone and a checkpoint resumed exactly; empty for
   /// methods that keep none.
   virtual std::vector<double> state() const { return {}; }
+  /// state() written into out, reusing its storage: the system saves the
+  /// state before every step, where an allocation a step is felt by
+  /// few-body runs.
+  virtual void state_into(std::vector<double>& out) const { out = state(); }
   virtual void set_state(std::span<const double> /*state*/) {}
 };
 

@@ -33,6 +33,7 @@ class WisdomHolman final : public Integrator {
   /// The frame (body order), the corrected Jacobi state and the last output,
   /// so that a resumed run continues the same map with the same bits.
   std::vector<double> state() const override;
+  void state_into(std::vector<double>& out) const override;
   void set_state(std::span<const double> s) override;
 
  private:
