@@ -261,9 +261,9 @@ StepResult WisdomHolman::step(PhaseSpace& s, bool /*a_valid*/, Derivatives& d, d
         s.v[c * stride + i] = s.v0[c * stride + i];
       }
   if (desc_.corrector) {
-    Coords y = w_;
-    corrector(y, dt, -1.0, t + dt, d, s.a);
-    from_jacobi(y, s.x, s.v);
+    sync_ = w_;  // into kept storage: no allocation a step
+    corrector(sync_, dt, -1.0, t + dt, d, s.a);
+    from_jacobi(sync_, s.x, s.v);
   } else {
     from_jacobi(w_, s.x, s.v);
   }

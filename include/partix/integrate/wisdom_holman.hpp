@@ -59,6 +59,7 @@ class WisdomHolman final : public Integrator {
   std::vector<double> m_, interior_;  // mass of body j, and of bodies 0..j
   Coords w_{};                        // the map's own (corrected) state after the last step
   Coords out_{};                      // the inertial state that step returned, body by body
+  Coords sync_{};                     // scratch: w_ with the inverse corrector applied
   double dt_ = 0.0;                   // the step w_ was corrected for
   std::vector<double> xs_{}, vs_{};   // inertial scratch blocks for kicks
 };
