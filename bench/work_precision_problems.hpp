@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "../tests/integrator_scenes.hpp"
+#include "bench_common.hpp"
 #include "../tests/test_util.hpp"
 #include "partix/partix_scene.hpp"
 #include "partix/scene/loader.hpp"
@@ -131,17 +132,20 @@ inline Problem stiff_chain_problem() {
 // A Plummer sphere of N = 1,000 under softened direct gravity (N-body
 // units, eps = 0.01) for one time unit: no analytic answer, so the measure
 // is the largest |dE/E| over the run.
+// The smoke run (PARTIX_BENCH_TINY) takes N = 100: at N = 1,000 this one
+// problem was 95% of its time, 25 minutes under AddressSanitizer.
 inline Problem plummer_problem() {
   Problem p;
-  p.name = "plummer_n1000";
+  const std::int64_t n = tiny() ? 100 : 1000;
+  p.name = "plummer_n" + std::to_string(n);
   p.T = 1.0;
   p.track_energy = true;
   p.measures = {"max_energy_error"};
-  p.scene = [] {
+  p.scene = [n] {
     SceneDesc s;
     s.system.dt = 0.01;
     s.forces.push_back(GravityDesc{.solver = GravitySolver::Direct, .softening = 0.01});
-    s.generators.push_back(PlummerDesc{.count = 1000});
+    s.generators.push_back(PlummerDesc{.count = n});
     return s;
   };
   p.errors = [](const System&, double max_de) { return std::vector<double>{max_de}; };
