@@ -1,7 +1,8 @@
 // Granular contacts on the benchmark packing (granular_packing.hpp): whole
 // steps of leapfrog with Hooke contacts, history and friction, at N = 1e5
 // and 1e6 on 1 and 2 threads. Counters: particle_steps_per_second,
-// contacts_per_second (contacts evaluated, both sides of each pair),
+// contacts_per_second (each pair counted from both sides, though each is
+// evaluated once),
 // contacts_per_particle, bytes_per_particle (store, neighbour lists and
 // contact history), and the split of a step into neighbour search, contact
 // force and the rest (integration, history update).

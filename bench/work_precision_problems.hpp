@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "../tests/integrator_scenes.hpp"
-#include "bench_common.hpp"
 #include "../tests/test_util.hpp"
+#include "bench_common.hpp"
 #include "partix/partix_scene.hpp"
 #include "partix/scene/loader.hpp"
 

@@ -8,6 +8,8 @@
 #include <cstring>
 #include <numbers>
 
+#include "forces/granular_contact.hpp"
+#include "forces/granular_walls.hpp"
 #include "partix/forces/granular.hpp"
 #include "partix/forces/uniform_field.hpp"
 #include "partix/partix_scene.hpp"
@@ -309,6 +311,113 @@ TEST(Granular, ContactHistorySurvivesReordering) {
       EXPECT_NEAR(omega(*turned, j, c), omega(*plain, i, c), 1e-9);
     }
   }
+}
+
+// Each contact is evaluated once, by its owner, and given to its partner:
+// the kernel's accelerations against every pair and wall evaluated
+// directly with the contact law (from the committed histories), in a
+// settling polydisperse pile with friction, rolling resistance, spins,
+// loaded springs and reordering.
+TEST(Granular, OwnersGiveWhatEveryPairEvaluatedDirectlyGives) {
+  SceneDesc scene = pile_scene(6, 5);
+  scene.system.neighbors.reorder_every = 50;
+  const GranularDesc gd = *scene.forces.back().get_if<GranularDesc>();
+  auto sys = build_system(scene);
+  for (int k = 0; k < 4000; ++k) sys->step();
+  const Granular* kernel = nullptr;
+  for (const auto& k : sys->kernels())
+    if (auto* g = dynamic_cast<const Granular*>(k.get())) kernel = g;
+  ASSERT_NE(kernel, nullptr);
+  const ParticleStore& st = sys->store();
+  const std::size_t n = st.size(), stride = st.stride();
+  const double* x = st.vec(Attr::Position);
+  const double* v = st.vec(Attr::Velocity);
+  const double* r = st.scalar(Attr::Radius);
+  const std::uint64_t* id = st.ids();
+  const ForceState fs{st, x, v, sys->time(), sys->neighbors()};
+  std::vector<double> a(st.state_len(), 0.0);
+  kernel->accumulate(fs, a.data());
+
+  const detail::ContactLaw law{.model = gd.model,
+                               .kn = gd.stiffness,
+                               .kt = 2.0 / 7.0 * gd.stiffness,
+                               .c = granular_damping_for_restitution(gd.model, gd.restitution, gd.limit_damping),
+                               .ct = gd.tangential_damping,
+                               .mu = gd.friction,
+                               .mu_roll = gd.rolling_friction,
+                               .clamp = gd.limit_damping};
+  auto history = [&](std::size_t owner, std::uint64_t partner, detail::ContactIn& in) {
+    for (const Granular::Contact& c : kernel->contacts_of(owner))
+      if (c.partner == partner)
+        for (int k = 0; k < 3; ++k) in.slip[k] = c.slip[k], in.roll[k] = c.roll[k];
+  };
+  auto omega = [&](std::size_t i) { return st.angular_velocity() + i; };  // stride apart
+  std::vector<double> f(3 * n, 0.0), tq(3 * n, 0.0);
+  int pairs = 0, walls = 0, loaded = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      double d[3], d2 = 0.0;
+      for (int c = 0; c < 3; ++c) d[c] = x[c * stride + j] - x[c * stride + i], d2 += d[c] * d[c];
+      const double reach = r[i] + r[j];
+      if (!(d2 < reach * reach)) continue;
+      const std::size_t o = id[i] < id[j] ? i : j, p = o == i ? j : i;
+      const double dist = std::sqrt(d2);
+      detail::ContactIn in{};
+      for (int c = 0; c < 3; ++c) in.n[c] = (x[c * stride + o] - x[c * stride + p]) / dist;
+      in.delta = reach - dist;
+      in.mstar = 0.5 * st.mass(i);
+      in.rstar = r[o] * r[p] / (r[o] + r[p]);
+      in.arm_a = r[o] - 0.5 * in.delta;
+      in.arm_b = r[p] - 0.5 * in.delta;
+      for (int c = 0; c < 3; ++c) in.dv[c] = v[c * stride + o] - v[c * stride + p];
+      const double wa[3] = {omega(o)[0], omega(o)[stride], omega(o)[2 * stride]};
+      const double wb[3] = {omega(p)[0], omega(p)[stride], omega(p)[2 * stride]};
+      in.wa = wa, in.wb = wb;
+      history(o, id[p], in);
+      loaded += in.slip[0] != 0.0 || in.slip[1] != 0.0 || in.slip[2] != 0.0;
+      const detail::ContactOut out = detail::contact(law, in);
+      for (int c = 0; c < 3; ++c) {
+        f[3 * o + c] += out.f[c], tq[3 * o + c] += out.torque_a[c];
+        f[3 * p + c] -= out.f[c], tq[3 * p + c] += out.torque_b[c];
+      }
+      ++pairs;
+    }
+  const std::vector<detail::Surface> surfaces = detail::surfaces_of(gd.walls);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t k = 0; k < surfaces.size(); ++k) {
+      const double xi[3] = {x[i], x[stride + i], x[2 * stride + i]};
+      detail::SurfaceHit hit;
+      if (!detail::touch(surfaces[k], xi, r[i], sys->time(), hit)) continue;
+      detail::ContactIn in{};
+      for (int c = 0; c < 3; ++c) in.n[c] = hit.n[c], in.dv[c] = v[c * stride + i] - surfaces[k].velocity[c];
+      in.delta = hit.delta;
+      in.mstar = st.mass(i);
+      in.rstar = hit.rstar > 0.0 ? hit.rstar : r[i];
+      in.arm_a = r[i] - in.delta;
+      const double wa[3] = {omega(i)[0], omega(i)[stride], omega(i)[2 * stride]};
+      in.wa = wa;
+      history(i, Granular::kWallId - k, in);
+      const detail::ContactOut out = detail::contact(law, in);
+      for (int c = 0; c < 3; ++c) f[3 * i + c] += out.f[c], tq[3 * i + c] += out.torque_a[c];
+      ++walls;
+    }
+  std::printf("%zu grains: %d pair contacts (%d with loaded springs), %d wall contacts\n", n, pairs, loaded, walls);
+  EXPECT_GT(pairs, static_cast<int>(n));  // a packed pile: several contacts a grain
+  EXPECT_GT(walls, 30);
+  EXPECT_GT(loaded, pairs / 2);  // the tangential springs carry load
+  double fmax = 0.0, tmax = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) {
+      fmax = std::max(fmax, std::abs(f[3 * i + c]) / st.mass(i));
+      tmax = std::max(tmax, std::abs(tq[3 * i + c]) / (0.4 * st.mass(i) * r[i] * r[i]));
+    }
+  ASSERT_GT(tmax, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(a[c * stride + i], f[3 * i + c] / st.mass(i), 1e-12 * fmax) << "grain " << i;
+      EXPECT_NEAR(a[(3 + c) * stride + i], tq[3 * i + c] / (0.4 * st.mass(i) * r[i] * r[i]), 1e-12 * tmax)
+          << "grain " << i;
+    }
 }
 
 TEST(Granular, TimeStepGuardRefusesAndWarns) {

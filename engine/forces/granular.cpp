@@ -29,10 +29,26 @@ using detail::Surface;
 // committed.
 constexpr std::size_t kBlock = 256;
 
+// What an owner's contact gives its partner: the force on the owner (the
+// partner takes its negative) and the torque on the partner.
+struct Give {
+  double f[3];
+  double torque[3];
+};
+
 struct HistoryBlock {
   std::vector<std::uint32_t> start;  // kBlock + 1 offsets into entries
   std::vector<Granular::Contact> entries;
 };
+
+// One block's owned contacts of the evaluation in progress, beside its
+// history entries: what each gives and the partner's index (kNoPartner:
+// a wall).
+struct GiveBlock {
+  std::vector<Give> give;
+  std::vector<std::uint32_t> partner;
+};
+constexpr std::uint32_t kNoPartner = ~std::uint32_t{0};
 
 struct History {
   std::vector<HistoryBlock> blocks;
@@ -72,6 +88,17 @@ struct Granular::Impl {
   mutable History trial;
   mutable double trial_t = -1.0;
   mutable std::uint64_t trial_x = 0;  // fingerprint of the positions evaluated
+  // Scratch of one evaluation: per block what its owners give, and each
+  // particle's received gifts (offsets and pointers, in owner order).
+  mutable std::vector<GiveBlock> gives;
+  mutable std::vector<std::uint32_t> received_start;
+  mutable std::vector<const Give*> received;
+  std::size_t scratch_bytes() const {
+    std::size_t c = received_start.capacity() * sizeof(std::uint32_t) + received.capacity() * sizeof(const Give*);
+    for (const GiveBlock& g : gives)
+      c += g.give.capacity() * sizeof(Give) + g.partner.capacity() * sizeof(std::uint32_t);
+    return c;
+  }
 
   const Contact* find(std::size_t owner, std::uint64_t partner) const {
     for (const Contact& c : committed.of(owner))
@@ -98,51 +125,55 @@ struct View {
   }
 };
 
-// Visits every contact of particle i in state s: f(out, partner_id, is_owner,
-// pair) with the contact evaluated in its owner's orientation.
+// The contact of i with neighbour j (displacement i -> j, squared distance
+// d2), evaluated in its owner's orientation; false when they do not touch.
+// owner: whether i owns it.
+[[gnu::always_inline]] inline bool pair_contact(const Granular::Impl& impl, const View& w, std::size_t i, std::size_t j,
+                                                double dx, double dy, double dz, double d2, double tau, bool& owner,
+                                                ContactOut& o) {
+  const ForceState& s = w.s;
+  const std::size_t st = w.st;
+  const double reach = w.radius(i) + w.radius(j);
+  if (!(d2 < reach * reach) || d2 == 0.0) return false;
+  owner = w.id[i] < w.id[j];
+  const std::size_t a = owner ? i : j, b = owner ? j : i;
+  const double dist = std::sqrt(d2);
+  // n from b to a: the displacement i -> j is (dx, dy, dz).
+  const double scale = (owner ? -1.0 : 1.0) / dist;
+  ContactIn in{};
+  in.n[0] = scale * dx;
+  in.n[1] = scale * dy;
+  in.n[2] = scale * dz;
+  in.sqrt_mk = w.sqrt_mk;
+  in.delta = reach - dist;
+  if (w.sqrt_mk == 0.0) {
+    const double ma = s.mass(a), mb = s.mass(b);
+    in.mstar = ma * mb / (ma + mb);
+  }
+  const double ra = w.radius(a), rb = w.radius(b);
+  in.rstar = ra * rb / (ra + rb);
+  in.arm_a = ra - 0.5 * in.delta;
+  in.arm_b = rb - 0.5 * in.delta;
+  for (int c = 0; c < 3; ++c) in.dv[c] = s.v[c * st + a] - s.v[c * st + b];
+  double wa[3], wb[3];
+  w.omega(a, wa);
+  w.omega(b, wb);
+  in.wa = wa;
+  in.wb = wb;
+  if (const Granular::Contact* h = impl.find(a, w.id[b])) {
+    for (int c = 0; c < 3; ++c) in.slip[c] = h->slip[c], in.roll[c] = h->roll[c];
+  }
+  in.tau = tau;
+  o = detail::contact(impl.law, in);
+  return true;
+}
+
+// Visits particle i's wall contacts: f(out, wall_id).
 template <class F>
-void for_each_contact(const Granular::Impl& impl, const View& w, std::size_t i, double rmax, double tau, F&& f) {
+void for_each_wall_contact(const Granular::Impl& impl, const View& w, std::size_t i, double tau, F&& f) {
   const ForceState& s = w.s;
   const std::size_t st = w.st;
   const double ri = w.radius(i);
-  double wi[3];
-  w.omega(i, wi);
-  const PointsView pts = s.points();
-  s.neighbors->for_each(pts, i, ri + rmax, [&](std::size_t j, double dx, double dy, double dz, double d2) {
-    const double rj = w.radius(j);
-    const double reach = ri + rj;
-    if (!(d2 < reach * reach) || d2 == 0.0) return;
-    const bool owner = w.id[i] < w.id[j];
-    const std::size_t a = owner ? i : j, b = owner ? j : i;
-    const double dist = std::sqrt(d2);
-    // n from b to a: the displacement i -> j is (dx, dy, dz).
-    const double scale = (owner ? -1.0 : 1.0) / dist;
-    ContactIn in{};
-    in.n[0] = scale * dx;
-    in.n[1] = scale * dy;
-    in.n[2] = scale * dz;
-    in.sqrt_mk = w.sqrt_mk;
-    in.delta = reach - dist;
-    const double ma = s.mass(a), mb = s.mass(b);
-    in.mstar = ma * mb / (ma + mb);
-    const double ra = w.radius(a), rb = w.radius(b);
-    in.rstar = ra * rb / (ra + rb);
-    in.arm_a = ra - 0.5 * in.delta;
-    in.arm_b = rb - 0.5 * in.delta;
-    for (int c = 0; c < 3; ++c) in.dv[c] = s.v[c * st + a] - s.v[c * st + b];
-    double wa[3], wb[3];
-    w.omega(a, wa);
-    w.omega(b, wb);
-    in.wa = wa;
-    in.wb = wb;
-    if (const Granular::Contact* h = impl.find(a, w.id[b])) {
-      for (int c = 0; c < 3; ++c) in.slip[c] = h->slip[c], in.roll[c] = h->roll[c];
-    }
-    in.tau = tau;
-    ContactOut o = detail::contact(impl.law, in);
-    o.overlap = in.delta / std::min(ra, rb);
-    f(o, w.id[j], owner);
-  });
   for (std::size_t k = 0; k < impl.surfaces.size(); ++k) {
     double x[3];
     for (int c = 0; c < 3; ++c) x[c] = s.x[c * st + i];
@@ -157,6 +188,8 @@ void for_each_contact(const Granular::Impl& impl, const View& w, std::size_t i, 
     in.arm_b = 0.0;
     const Vec3& vw = impl.surfaces[k].velocity;
     for (int c = 0; c < 3; ++c) in.dv[c] = s.v[c * st + i] - vw[c];
+    double wi[3];
+    w.omega(i, wi);
     in.wa = wi;
     in.wb = nullptr;
     const std::uint64_t wall_id = Granular::kWallId - k;
@@ -167,7 +200,36 @@ void for_each_contact(const Granular::Impl& impl, const View& w, std::size_t i, 
     in.sqrt_mk = w.sqrt_mk_wall;
     ContactOut o = detail::contact(impl.law, in);
     o.overlap = in.delta / ri;
-    f(o, wall_id, true);
+    f(o, wall_id);
+  }
+}
+
+// Visits every contact of particle i in state s: f(out, partner_id, is_owner)
+// with the contact evaluated in its owner's orientation (both sides of
+// each pair: for the diagnostics, not the force).
+template <class F>
+void for_each_contact(const Granular::Impl& impl, const View& w, std::size_t i, double rmax, double tau, F&& f) {
+  const PointsView pts = w.s.points();
+  w.s.neighbors->for_each(pts, i, w.radius(i) + rmax, [&](std::size_t j, double dx, double dy, double dz, double d2) {
+    bool owner = false;
+    ContactOut o;
+    if (!pair_contact(impl, w, i, j, dx, dy, dz, d2, tau, owner, o)) return;
+    const double ri = w.radius(i), rj = w.radius(j);
+    o.overlap = (ri + rj - std::sqrt(d2)) / std::min(ri, rj);  // for the diagnostics only
+    f(o, w.id[j], owner);
+  });
+  for_each_wall_contact(impl, w, i, tau, [&](const ContactOut& o, std::uint64_t wall) { f(o, wall, true); });
+}
+
+// a += force / m, and the spin rows += torque / I (solid spheres).
+void add_acceleration(const ForceState& s, const View& w, std::size_t i, const double* f, const double* tq, double* a) {
+  const std::size_t st = w.st;
+  const double m = s.mass(i), r = w.radius(i);
+  const double inertia = 0.4 * m * r * r;
+  const double inv_m = 1.0 / m, inv_i = inertia > 0.0 ? 1.0 / inertia : 0.0;
+  for (int c = 0; c < 3; ++c) {
+    a[c * st + i] += f[c] * inv_m;
+    a[(3 + c) * st + i] += tq[c] * inv_i;
   }
 }
 
@@ -254,43 +316,87 @@ std::uint64_t position_print(const ForceState& s, std::size_t i) {
 
 }  // namespace
 
+// Each contact is evaluated once, by its owner (the particle of lower id),
+// in a pass over blocks that records the history and what the partner
+// receives; the gifts are then sorted by partner (a counting sort, in
+// block order), and a second pass has each particle add what it received.
+// Each particle adds in a fixed order (the sum of its owned contacts in
+// neighbour order and its walls, then the sum of its gifts in owner
+// order), so any thread count gives the same bits, with no atomics, at
+// half the contact evaluations of summing both sides.
 void Granular::accumulate(const ForceState& s, double* a) const {
   if (!s.neighbors) throw std::logic_error("granular: no neighbour search");
   const View w = view_of(s, impl_->law);
-  const std::size_t st = w.st, n = s.n();
+  const std::size_t n = s.n();
   const double tau = s.t - impl_->t_commit;
+  const double rmax = max_radius_;
   History& trial = impl_->trial;
   trial.resize(n);
+  Impl& im = *impl_;
+  im.gives.resize(trial.blocks.size());
+  const PointsView pts = s.points();
   std::vector<std::uint64_t> prints(trial.blocks.size());
   parallel_for(trial.blocks.size(), 1, [&](std::size_t b0, std::size_t b1) {
     for (std::size_t b = b0; b < b1; ++b) {
       HistoryBlock& hb = trial.blocks[b];
+      GiveBlock& gb = im.gives[b];
       hb.entries.clear();
+      gb.give.clear();
+      gb.partner.clear();
       hb.start.assign(kBlock + 1, 0);
       std::uint64_t print = 0;
       const std::size_t end = std::min(n, (b + 1) * kBlock);
       for (std::size_t i = b * kBlock; i < end; ++i) {
         double f[3] = {0.0, 0.0, 0.0}, tq[3] = {0.0, 0.0, 0.0};
-        for_each_contact(*impl_, w, i, max_radius_, tau, [&](const ContactOut& o, std::uint64_t partner, bool owner) {
-          if (owner) {
-            hb.entries.push_back({partner, {o.slip[0], o.slip[1], o.slip[2]}, {o.roll[0], o.roll[1], o.roll[2]}});
-            for (int c = 0; c < 3; ++c) f[c] += o.f[c], tq[c] += o.torque_a[c];
-          } else {
-            for (int c = 0; c < 3; ++c) f[c] -= o.f[c], tq[c] += o.torque_b[c];
-          }
-        });
+        auto own = [&](const ContactOut& o, std::uint64_t partner, std::uint32_t partner_index) {
+          hb.entries.push_back({partner, {o.slip[0], o.slip[1], o.slip[2]}, {o.roll[0], o.roll[1], o.roll[2]}});
+          gb.give.push_back({{o.f[0], o.f[1], o.f[2]}, {o.torque_b[0], o.torque_b[1], o.torque_b[2]}});
+          gb.partner.push_back(partner_index);
+          for (int c = 0; c < 3; ++c) f[c] += o.f[c], tq[c] += o.torque_a[c];
+        };
+        const std::uint64_t id = w.id[i];
+        // The pairs where i is the owner (lower id); the others are the partner's to evaluate.
+        auto owned = [&](std::size_t j) { return w.id[j] > id; };
+        s.neighbors->for_each_if(pts, i, w.radius(i) + rmax, owned,
+                                 [&](std::size_t j, double dx, double dy, double dz, double d2) {
+                                   bool owner = false;
+                                   ContactOut o;
+                                   if (pair_contact(*impl_, w, i, j, dx, dy, dz, d2, tau, owner, o))
+                                     own(o, w.id[j], static_cast<std::uint32_t>(j));
+                                 });
+        for_each_wall_contact(*impl_, w, i, tau,
+                              [&](const ContactOut& o, std::uint64_t wall) { own(o, wall, kNoPartner); });
         hb.start[i - b * kBlock + 1] = static_cast<std::uint32_t>(hb.entries.size());
         print ^= position_print(s, i);
-        const double m = s.mass(i), r = w.radius(i);
-        const double inertia = 0.4 * m * r * r;
-        const double inv_m = 1.0 / m, inv_i = inertia > 0.0 ? 1.0 / inertia : 0.0;
-        for (int c = 0; c < 3; ++c) {
-          a[c * st + i] += f[c] * inv_m;
-          a[(3 + c) * st + i] += tq[c] * inv_i;
-        }
+        add_acceleration(s, w, i, f, tq, a);
       }
       for (std::size_t l = end - b * kBlock + 1; l <= kBlock; ++l) hb.start[l] = hb.start[end - b * kBlock];
       prints[b] = print;
+    }
+  });
+  // Gifts by partner: counts, offsets, then the pointers in block order
+  // (serial: a few bytes per contact, ~1% of the step).
+  std::vector<std::uint32_t>& start = im.received_start;
+  start.assign(n + 1, 0);
+  for (const GiveBlock& gb : im.gives)
+    for (std::uint32_t j : gb.partner)
+      if (j != kNoPartner) ++start[j + 1];
+  for (std::size_t j = 0; j < n; ++j) start[j + 1] += start[j];
+  im.received.resize(start[n]);
+  for (const GiveBlock& gb : im.gives)
+    for (std::size_t k = 0; k < gb.partner.size(); ++k)
+      if (const std::uint32_t j = gb.partner[k]; j != kNoPartner) im.received[start[j]++] = &gb.give[k];
+  for (std::size_t j = n; j > 0; --j) start[j] = start[j - 1];  // each start moved to the next one's
+  start[0] = 0;
+  parallel_for(n, 1024, [&](std::size_t i0, std::size_t i1) {
+    for (std::size_t i = i0; i < i1; ++i) {
+      if (start[i] == start[i + 1]) continue;
+      double f[3] = {0.0, 0.0, 0.0}, tq[3] = {0.0, 0.0, 0.0};
+      for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
+        const Give& g = *im.received[k];
+        for (int c = 0; c < 3; ++c) f[c] -= g.f[c], tq[c] += g.torque[c];
+      }
+      add_acceleration(s, w, i, f, tq, a);
     }
   });
   std::uint64_t print = 0;
@@ -418,7 +524,7 @@ std::span<const Granular::Contact> Granular::contacts_of(std::size_t i) const { 
 
 std::size_t Granular::contact_count() const { return impl_->committed.size(); }
 
-std::size_t Granular::bytes() const { return impl_->committed.bytes() + impl_->trial.bytes(); }
+std::size_t Granular::bytes() const { return impl_->committed.bytes() + impl_->trial.bytes() + impl_->scratch_bytes(); }
 
 void Granular::measures(const ForceState& s, std::vector<std::pair<std::string, double>>& out) const {
   if (!s.neighbors || s.n() == 0) return;

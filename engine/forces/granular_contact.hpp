@@ -90,8 +90,10 @@ struct ContactOut {
     energy_n = 0.4 * fe * d;
     tangential_k = law.kt * sq;
   }
-  const double gamma_n =
-      law.c * std::sqrt(in.mstar * k_eff) * (law.model == GranularModel::Hertz ? std::sqrt(std::sqrt(d)) : 1.0);
+  const double gamma_n = law.model == GranularModel::Hertz
+                             ? law.c * std::sqrt(in.mstar * k_eff) * std::sqrt(std::sqrt(d))
+                         : in.sqrt_mk > 0.0 ? law.c * in.sqrt_mk
+                                            : law.c * std::sqrt(in.mstar * k_eff);
   double fn = fe + gamma_n * approach;
   if (law.clamp) fn = std::max(0.0, fn);
   o.fn = std::max(0.0, fn);

@@ -59,6 +59,20 @@ class Neighbors {
       kdtree_->for_each_neighbor(s, i, r, f);
   }
 
+  /// for_each over the neighbours j with keep(j) only (a kernel that
+  /// visits each pair once, from one side): a Verlet list tests keep
+  /// before it measures the pair.
+  template <class Keep, class F>
+  void for_each_if(const PointsView& s, std::size_t i, double r, Keep&& keep, F&& f) const {
+    if (desc_.verlet_list) {
+      verlet_.for_each_neighbor_if(s, i, r, keep, f);
+      return;
+    }
+    for_each(s, i, r, [&](std::size_t j, double dx, double dy, double dz, double d2) {
+      if (keep(j)) f(j, dx, dy, dz, d2);
+    });
+  }
+
   /// Only where some kernel declared k > 0 (the k-d tree is then built).
   template <class F>
   void for_each_nearest(const PointsView& s, std::size_t i, int k, F&& f) const {

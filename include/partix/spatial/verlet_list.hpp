@@ -24,9 +24,16 @@ class VerletList {
 
   template <class F>
   void for_each_neighbor(const PointsView& s, std::size_t i, double r, F&& f) const {
+    for_each_neighbor_if(
+        s, i, r, [](std::size_t) { return true; }, f);
+  }
+  /// Only the candidates j with keep(j), tested before their displacement.
+  template <class Keep, class F>
+  void for_each_neighbor_if(const PointsView& s, std::size_t i, double r, Keep&& keep, F&& f) const {
     const double r2 = r * r;
     for (std::size_t k = offset_[i]; k < offset_[i + 1]; ++k) {
       const std::uint32_t j = list_[k];
+      if (!keep(j)) continue;
       const Displacement d = displacement(s, i, j, box_);
       if (d.d2 <= r2) f(j, d.dx, d.dy, d.dz, d.d2);
     }
