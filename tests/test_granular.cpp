@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <numbers>
 
@@ -317,13 +318,11 @@ TEST(Granular, ContactHistorySurvivesReordering) {
 // the kernel's accelerations against every pair and wall evaluated
 // directly with the contact law (from the committed histories), in a
 // settling polydisperse pile with friction, rolling resistance, spins,
-// loaded springs and reordering.
-TEST(Granular, OwnersGiveWhatEveryPairEvaluatedDirectlyGives) {
-  SceneDesc scene = pile_scene(6, 5);
-  scene.system.neighbors.reorder_every = 50;
+// loaded springs and reordering, after `steps` steps of `scene`.
+void expect_owners_give_what_pairs_give(const SceneDesc& scene, int steps) {
   const GranularDesc gd = *scene.forces.back().get_if<GranularDesc>();
   auto sys = build_system(scene);
-  for (int k = 0; k < 4000; ++k) sys->step();
+  for (int k = 0; k < steps; ++k) sys->step();
   const Granular* kernel = nullptr;
   for (const auto& k : sys->kernels())
     if (auto* g = dynamic_cast<const Granular*>(k.get())) kernel = g;
@@ -365,7 +364,7 @@ TEST(Granular, OwnersGiveWhatEveryPairEvaluatedDirectlyGives) {
       detail::ContactIn in{};
       for (int c = 0; c < 3; ++c) in.n[c] = (x[c * stride + o] - x[c * stride + p]) / dist;
       in.delta = reach - dist;
-      in.mstar = 0.5 * st.mass(i);
+      in.mstar = st.mass(o) * st.mass(p) / (st.mass(o) + st.mass(p));
       in.rstar = r[o] * r[p] / (r[o] + r[p]);
       in.arm_a = r[o] - 0.5 * in.delta;
       in.arm_b = r[p] - 0.5 * in.delta;
@@ -418,6 +417,30 @@ TEST(Granular, OwnersGiveWhatEveryPairEvaluatedDirectlyGives) {
       EXPECT_NEAR(a[(3 + c) * stride + i], tq[3 * i + c] / (0.4 * st.mass(i) * r[i] * r[i]), 1e-12 * tmax)
           << "grain " << i;
     }
+}
+
+// 800 grains (four history blocks, so gifts cross blocks) on two threads:
+// the grid's neighbours, the Verlet list's, and per-grain masses.
+TEST(Granular, OwnersGiveWhatEveryPairEvaluatedDirectlyGives) {
+  SceneDesc scene = pile_scene(10, 8);
+  scene.system.threads = 2;
+  scene.system.neighbors.reorder_every = 50;
+  {
+    SCOPED_TRACE("grid");
+    expect_owners_give_what_pairs_give(scene, 4000);
+  }
+  {
+    SCOPED_TRACE("verlet list");
+    SceneDesc v = scene;
+    v.system.neighbors.verlet_list = true;
+    expect_owners_give_what_pairs_give(v, 4000);
+  }
+  {
+    SCOPED_TRACE("masses from a density");
+    SceneDesc m = scene;
+    m.generators.front().get_if<GrainLatticeDesc>()->density = 1e-3 / (4.0 / 3.0 * kPi * 1e-6);
+    expect_owners_give_what_pairs_give(m, 4000);
+  }
 }
 
 TEST(Granular, TimeStepGuardRefusesAndWarns) {

@@ -314,8 +314,6 @@ std::uint64_t position_print(const ForceState& s, std::size_t i) {
          (bits_of(s.x[2 * st + i]) * 0x165667B19E3779F9ull) ^ (i * 0x27D4EB2F165667C5ull);
 }
 
-}  // namespace
-
 // Each contact is evaluated once, by its owner (the particle of lower id),
 // in a pass over blocks that records the history and what the partner
 // receives; the gifts are then sorted by partner (a counting sort, in
@@ -323,16 +321,15 @@ std::uint64_t position_print(const ForceState& s, std::size_t i) {
 // Each particle adds in a fixed order (the sum of its owned contacts in
 // neighbour order and its walls, then the sum of its gifts in owner
 // order), so any thread count gives the same bits, with no atomics, at
-// half the contact evaluations of summing both sides.
-void Granular::accumulate(const ForceState& s, double* a) const {
+// half the contact evaluations of summing both sides. With a null a, only
+// the histories (end_step's pass): no gifts are kept or given.
+void evaluate(Granular::Impl& im, double rmax, const ForceState& s, double* a) {
   if (!s.neighbors) throw std::logic_error("granular: no neighbour search");
-  const View w = view_of(s, impl_->law);
+  const View w = view_of(s, im.law);
   const std::size_t n = s.n();
-  const double tau = s.t - impl_->t_commit;
-  const double rmax = max_radius_;
-  History& trial = impl_->trial;
+  const double tau = s.t - im.t_commit;
+  History& trial = im.trial;
   trial.resize(n);
-  Impl& im = *impl_;
   im.gives.resize(trial.blocks.size());
   const PointsView pts = s.points();
   std::vector<std::uint64_t> prints(trial.blocks.size());
@@ -350,6 +347,7 @@ void Granular::accumulate(const ForceState& s, double* a) const {
         double f[3] = {0.0, 0.0, 0.0}, tq[3] = {0.0, 0.0, 0.0};
         auto own = [&](const ContactOut& o, std::uint64_t partner, std::uint32_t partner_index) {
           hb.entries.push_back({partner, {o.slip[0], o.slip[1], o.slip[2]}, {o.roll[0], o.roll[1], o.roll[2]}});
+          if (!a) return;
           gb.give.push_back({{o.f[0], o.f[1], o.f[2]}, {o.torque_b[0], o.torque_b[1], o.torque_b[2]}});
           gb.partner.push_back(partner_index);
           for (int c = 0; c < 3; ++c) f[c] += o.f[c], tq[c] += o.torque_a[c];
@@ -361,19 +359,24 @@ void Granular::accumulate(const ForceState& s, double* a) const {
                                  [&](std::size_t j, double dx, double dy, double dz, double d2) {
                                    bool owner = false;
                                    ContactOut o;
-                                   if (pair_contact(*impl_, w, i, j, dx, dy, dz, d2, tau, owner, o))
+                                   if (pair_contact(im, w, i, j, dx, dy, dz, d2, tau, owner, o))
                                      own(o, w.id[j], static_cast<std::uint32_t>(j));
                                  });
-        for_each_wall_contact(*impl_, w, i, tau,
+        for_each_wall_contact(im, w, i, tau,
                               [&](const ContactOut& o, std::uint64_t wall) { own(o, wall, kNoPartner); });
         hb.start[i - b * kBlock + 1] = static_cast<std::uint32_t>(hb.entries.size());
         print ^= position_print(s, i);
-        add_acceleration(s, w, i, f, tq, a);
+        if (a) add_acceleration(s, w, i, f, tq, a);
       }
       for (std::size_t l = end - b * kBlock + 1; l <= kBlock; ++l) hb.start[l] = hb.start[end - b * kBlock];
       prints[b] = print;
     }
   });
+  std::uint64_t print = 0;
+  for (std::uint64_t p : prints) print ^= p;
+  im.trial_t = s.t;
+  im.trial_x = print;
+  if (!a) return;
   // Gifts by partner: counts, offsets, then the pointers in block order
   // (serial: a few bytes per contact, ~1% of the step).
   std::vector<std::uint32_t>& start = im.received_start;
@@ -399,21 +402,29 @@ void Granular::accumulate(const ForceState& s, double* a) const {
       add_acceleration(s, w, i, f, tq, a);
     }
   });
-  std::uint64_t print = 0;
-  for (std::uint64_t p : prints) print ^= p;
-  impl_->trial_t = s.t;
-  impl_->trial_x = print;
 }
+
+}  // namespace
+
+void Granular::accumulate(const ForceState& s, double* a) const { evaluate(*impl_, max_radius_, s, a); }
 
 double Granular::potential(const ForceState& s) const {
   if (!s.neighbors) return 0.0;
   const View w = view_of(s, impl_->law);
   const double tau = s.t - impl_->t_commit;
+  const PointsView pts = s.points();
+  // Each contact's energy once, from its owner's side (as the force).
   return deterministic_sum(s.n(), [&](std::size_t i) {
     double e = 0.0;
-    for_each_contact(*impl_, w, i, max_radius_, tau, [&](const ContactOut& o, std::uint64_t, bool owner) {
-      if (owner) e += o.energy;
-    });
+    const std::uint64_t id = w.id[i];
+    auto owned = [&](std::size_t j) { return w.id[j] > id; };
+    s.neighbors->for_each_if(pts, i, w.radius(i) + max_radius_, owned,
+                             [&](std::size_t j, double dx, double dy, double dz, double d2) {
+                               bool owner = false;
+                               ContactOut o;
+                               if (pair_contact(*impl_, w, i, j, dx, dy, dz, d2, tau, owner, o)) e += o.energy;
+                             });
+    for_each_wall_contact(*impl_, w, i, tau, [&](const ContactOut& o, std::uint64_t) { e += o.energy; });
     return e;
   });
 }
@@ -426,10 +437,8 @@ void Granular::end_step(const ForceState& s, double) {
   const std::size_t n = s.n();
   std::uint64_t print = 0;
   for (std::size_t i = 0; i < n; ++i) print ^= position_print(s, i);
-  if (!(impl_->trial_t == s.t && impl_->trial_x == print && impl_->trial.n == n)) {
-    std::vector<double> scratch(s.store.state_len(), 0.0);
-    accumulate(s, scratch.data());
-  }
+  if (!(impl_->trial_t == s.t && impl_->trial_x == print && impl_->trial.n == n))
+    evaluate(*impl_, max_radius_, s, nullptr);
   std::swap(impl_->committed, impl_->trial);
   impl_->trial_t = -1.0;
   impl_->t_commit = s.t;

@@ -67,6 +67,30 @@ struct Displacement {
   return {d[0], d[1], d[2], (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2]};
 }
 
+/// A box's lengths and their inverses, taken once before a loop over many
+/// pairs (the same bits as displacement() with the box itself).
+struct BoxImage {
+  double length[3], inv_length[3];
+  bool wrap[3];
+  explicit BoxImage(const PeriodicBox& b) {
+    for (int c = 0; c < 3; ++c) {
+      wrap[c] = b.wrap[c];
+      length[c] = b.length(c);
+      inv_length[c] = wrap[c] ? 1.0 / length[c] : 0.0;
+    }
+  }
+};
+
+[[gnu::always_inline]] inline Displacement displacement(const PointsView& p, std::size_t i, std::size_t j,
+                                                        const BoxImage& box) {
+  double d[3];
+  for (int c = 0; c < 3; ++c) {
+    d[c] = p(j, c) - p(i, c);
+    if (box.wrap[c]) d[c] = min_image(d[c], box.length[c], box.inv_length[c]);
+  }
+  return {d[0], d[1], d[2], (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2]};
+}
+
 /// Which structure answers the queries. Auto: the k-d tree when some kernel
 /// asks for k nearest, the grid otherwise.
 enum class NeighborMethod : std::uint8_t { Auto, Grid, KdTree };

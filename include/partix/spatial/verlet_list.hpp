@@ -31,10 +31,11 @@ class VerletList {
   template <class Keep, class F>
   void for_each_neighbor_if(const PointsView& s, std::size_t i, double r, Keep&& keep, F&& f) const {
     const double r2 = r * r;
+    const BoxImage box(box_);
     for (std::size_t k = offset_[i]; k < offset_[i + 1]; ++k) {
       const std::uint32_t j = list_[k];
       if (!keep(j)) continue;
-      const Displacement d = displacement(s, i, j, box_);
+      const Displacement d = displacement(s, i, j, box);
       if (d.d2 <= r2) f(j, d.dx, d.dy, d.dz, d.d2);
     }
   }
