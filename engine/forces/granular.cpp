@@ -221,6 +221,22 @@ void for_each_contact(const Granular::Impl& impl, const View& w, std::size_t i, 
   for_each_wall_contact(impl, w, i, tau, [&](const ContactOut& o, std::uint64_t wall) { f(o, wall, true); });
 }
 
+// Visits the contacts particle i owns (partners of higher id, then its
+// walls): f(out, partner_id, partner_index), kNoPartner for a wall.
+template <class F>
+void for_each_owned_contact(const Granular::Impl& impl, const View& w, std::size_t i, double rmax, double tau, F&& f) {
+  const std::uint64_t id = w.id[i];
+  auto owned = [&](std::size_t j) { return w.id[j] > id; };
+  w.s.neighbors->for_each_if(w.s.points(), i, w.radius(i) + rmax, owned,
+                             [&](std::size_t j, double dx, double dy, double dz, double d2) {
+                               bool owner = false;
+                               ContactOut o;
+                               if (pair_contact(impl, w, i, j, dx, dy, dz, d2, tau, owner, o))
+                                 f(o, w.id[j], static_cast<std::uint32_t>(j));
+                             });
+  for_each_wall_contact(impl, w, i, tau, [&](const ContactOut& o, std::uint64_t wall) { f(o, wall, kNoPartner); });
+}
+
 // a += force / m, and the spin rows += torque / I (solid spheres).
 void add_acceleration(const ForceState& s, const View& w, std::size_t i, const double* f, const double* tq, double* a) {
   const std::size_t st = w.st;
@@ -331,7 +347,6 @@ void evaluate(Granular::Impl& im, double rmax, const ForceState& s, double* a) {
   History& trial = im.trial;
   trial.resize(n);
   im.gives.resize(trial.blocks.size());
-  const PointsView pts = s.points();
   std::vector<std::uint64_t> prints(trial.blocks.size());
   parallel_for(trial.blocks.size(), 1, [&](std::size_t b0, std::size_t b1) {
     for (std::size_t b = b0; b < b1; ++b) {
@@ -352,18 +367,8 @@ void evaluate(Granular::Impl& im, double rmax, const ForceState& s, double* a) {
           gb.partner.push_back(partner_index);
           for (int c = 0; c < 3; ++c) f[c] += o.f[c], tq[c] += o.torque_a[c];
         };
-        const std::uint64_t id = w.id[i];
         // The pairs where i is the owner (lower id); the others are the partner's to evaluate.
-        auto owned = [&](std::size_t j) { return w.id[j] > id; };
-        s.neighbors->for_each_if(pts, i, w.radius(i) + rmax, owned,
-                                 [&](std::size_t j, double dx, double dy, double dz, double d2) {
-                                   bool owner = false;
-                                   ContactOut o;
-                                   if (pair_contact(im, w, i, j, dx, dy, dz, d2, tau, owner, o))
-                                     own(o, w.id[j], static_cast<std::uint32_t>(j));
-                                 });
-        for_each_wall_contact(im, w, i, tau,
-                              [&](const ContactOut& o, std::uint64_t wall) { own(o, wall, kNoPartner); });
+        for_each_owned_contact(im, w, i, rmax, tau, own);
         hb.start[i - b * kBlock + 1] = static_cast<std::uint32_t>(hb.entries.size());
         print ^= position_print(s, i);
         if (a) add_acceleration(s, w, i, f, tq, a);
@@ -412,19 +417,11 @@ double Granular::potential(const ForceState& s) const {
   if (!s.neighbors) return 0.0;
   const View w = view_of(s, impl_->law);
   const double tau = s.t - impl_->t_commit;
-  const PointsView pts = s.points();
   // Each contact's energy once, from its owner's side (as the force).
   return deterministic_sum(s.n(), [&](std::size_t i) {
     double e = 0.0;
-    const std::uint64_t id = w.id[i];
-    auto owned = [&](std::size_t j) { return w.id[j] > id; };
-    s.neighbors->for_each_if(pts, i, w.radius(i) + max_radius_, owned,
-                             [&](std::size_t j, double dx, double dy, double dz, double d2) {
-                               bool owner = false;
-                               ContactOut o;
-                               if (pair_contact(*impl_, w, i, j, dx, dy, dz, d2, tau, owner, o)) e += o.energy;
-                             });
-    for_each_wall_contact(*impl_, w, i, tau, [&](const ContactOut& o, std::uint64_t) { e += o.energy; });
+    for_each_owned_contact(*impl_, w, i, max_radius_, tau,
+                           [&](const ContactOut& o, std::uint64_t, std::uint32_t) { e += o.energy; });
     return e;
   });
 }
