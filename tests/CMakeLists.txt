@@ -29,6 +29,7 @@ add_executable(partix_tests
   test_lorentz.cpp
   test_coulomb.cpp
   test_granular.cpp
+  test_granular_flow.cpp
   test_reliability.cpp
   test_outputs.cpp
   test_checkpoint.cpp

@@ -10,12 +10,7 @@
 namespace partix {
 namespace {
 
-// Sanitizer builds run the long physics at reduced size (see CMakeLists).
-#ifdef PARTIX_SANITIZED
-constexpr bool kReduced = true;
-#else
-constexpr bool kReduced = false;
-#endif
+using test::kReduced;
 
 struct Field {
   std::vector<double> a;  // 3*stride

@@ -10,6 +10,13 @@
 
 namespace partix::test {
 
+// Sanitizer builds run the long physics at reduced size (see CMakeLists).
+#ifdef PARTIX_SANITIZED
+inline constexpr bool kReduced = true;
+#else
+inline constexpr bool kReduced = false;
+#endif
+
 // A kernel evaluated on its own, outside a System's step, at the store's
 // current state: with the octree the system would build for it.
 struct KernelState {
