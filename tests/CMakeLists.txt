@@ -42,6 +42,8 @@ add_executable(partix_tests
   test_wisdom_holman.cpp
 )
 target_link_libraries(partix_tests PRIVATE partix_scene GTest::gtest_main partix_flags)
+# Every test file parses GoogleTest and the public headers: compiled once.
+target_precompile_headers(partix_tests PRIVATE <gtest/gtest.h> "${PROJECT_SOURCE_DIR}/include/partix/partix_scene.hpp")
 # test_simd compares the back ends of engine/core/simd.hpp through the
 # engine's private kernel headers.
 target_include_directories(partix_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine)
