@@ -164,7 +164,7 @@ struct View {
     for (int c = 0; c < 3; ++c) in.slip[c] = h->slip[c], in.roll[c] = h->roll[c];
   }
   in.tau = tau;
-  o = detail::contact(impl.law, in);
+  detail::contact_into(impl.law, in, o);
   return true;
 }
 
@@ -198,7 +198,8 @@ void for_each_wall_contact(const Granular::Impl& impl, const View& w, std::size_
     }
     in.tau = tau;
     in.sqrt_mk = w.sqrt_mk_wall;
-    ContactOut o = detail::contact(impl.law, in);
+    ContactOut o;
+    detail::contact_into(impl.law, in, o);
     o.overlap = in.delta / ri;
     f(o, wall_id);
   }

@@ -71,8 +71,10 @@ struct ContactOut {
   }
 }
 
-[[gnu::always_inline]] inline ContactOut contact(const ContactLaw& law, const ContactIn& in) {
-  ContactOut o{};
+// Writes every field of o (in place: a returned ContactOut, 144 bytes, was
+// copied out by memcpy, 9% of a dense packing's step).
+[[gnu::always_inline]] inline void contact_into(const ContactLaw& law, const ContactIn& in, ContactOut& o) {
+  o.overlap = 0.0;
   const double* n = in.n;
   const double d = in.delta;
   // Normal: spring and dashpot, never attractive when clamped.
@@ -172,7 +174,14 @@ struct ContactOut {
       o.roll[c] = r[c];
     }
     o.energy += 0.5 * tangential_k * dot3(r, r);
+  } else {
+    for (double& r : o.roll) r = 0.0;
   }
+}
+
+inline ContactOut contact(const ContactLaw& law, const ContactIn& in) {
+  ContactOut o;
+  contact_into(law, in, o);
   return o;
 }
 
