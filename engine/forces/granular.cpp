@@ -443,15 +443,19 @@ void Granular::end_step(const ForceState& s, double) {
 }
 
 void Granular::on_reindex(std::span<const std::uint32_t> old_index, std::size_t) {
-  // Entries are keyed by the partner's id, so only the owners move.
+  // Entries are keyed by the partner's id, so only the owners move. Into
+  // the trial history's storage (stale between steps), so that no block
+  // reallocates: a fresh history, sized exactly, grew again in the next
+  // evaluation (page faults, 3% of a dense packing's step).
   const History& old = impl_->committed;
-  History moved;
+  History& moved = impl_->trial;
   moved.resize(old_index.size());
   const std::size_t n = old_index.size();
   parallel_for(moved.blocks.size(), 1, [&](std::size_t b0, std::size_t b1) {
     for (std::size_t b = b0; b < b1; ++b) {
       HistoryBlock& hb = moved.blocks[b];
       hb.start.assign(kBlock + 1, 0);
+      hb.entries.clear();
       const std::size_t end = std::min(n, (b + 1) * kBlock);
       for (std::size_t i = b * kBlock; i < end; ++i) {
         const auto list = old.of(old_index[i]);
@@ -461,7 +465,7 @@ void Granular::on_reindex(std::span<const std::uint32_t> old_index, std::size_t)
       for (std::size_t l = end - b * kBlock + 1; l <= kBlock; ++l) hb.start[l] = hb.start[end - b * kBlock];
     }
   });
-  impl_->committed = std::move(moved);
+  std::swap(impl_->committed, impl_->trial);
   impl_->trial_t = -1.0;
 }
 

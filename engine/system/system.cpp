@@ -1,6 +1,7 @@
 #include "partix/system.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -570,11 +571,28 @@ void System::check_finite(const double* x, const double* v) const {
   std::size_t one = SIZE_MAX;
   std::vector<std::size_t> many(blocks > 1 ? blocks : 0, SIZE_MAX);
   std::span<std::size_t> first = blocks > 1 ? std::span<std::size_t>(many) : std::span<std::size_t>(&one, blocks);
+  // A block's rows first as one OR of "exponent all ones" (an integer
+  // reduction, which vectorises where a floating one may not), the
+  // particles one by one only in a block that has a non-finite value.
+  auto block_finite = [&](std::size_t i0, std::size_t i1) {
+    constexpr std::uint64_t kExponent = 0x7ff0000000000000ull;
+    std::uint64_t bad = 0;
+    for (const double* p : arrays)
+      for (int c = 0; c < rows; ++c) {
+        const double* r = p + c * st;
+        for (std::size_t i = i0; i < i1; ++i)
+          bad |= static_cast<std::uint64_t>((std::bit_cast<std::uint64_t>(r[i]) & kExponent) == kExponent);
+      }
+    return bad == 0;
+  };
   parallel_for(blocks, 1, [&](std::size_t b0, std::size_t b1) {
-    for (std::size_t b = b0; b < b1; ++b)
-      for (std::size_t i = b * kReduceBlock; i < std::min(n, (b + 1) * kReduceBlock) && first[b] == SIZE_MAX; ++i)
+    for (std::size_t b = b0; b < b1; ++b) {
+      const std::size_t i0 = b * kReduceBlock, i1 = std::min(n, (b + 1) * kReduceBlock);
+      if (block_finite(i0, i1)) continue;
+      for (std::size_t i = i0; i < i1 && first[b] == SIZE_MAX; ++i)
         for (const double* p : arrays)
           if (!finite_rows(p, i)) first[b] = i;
+    }
   });
   for (std::size_t i : first) {
     if (i == SIZE_MAX) continue;
