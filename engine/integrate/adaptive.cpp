@@ -129,27 +129,27 @@ double EmbeddedRk::attempt(const PhaseSpace& s, Derivatives& d, double t, double
     double* vk = ws_.get(1 + 2 * k, s.len, nbuf);
     double* ak = ws_.get(2 + 2 * k, s.len, nbuf);
     const double* row = tab_.a[k];
+    double c[7];
+    const double *vs[7], *as[7];
+    int terms = 0;
+    for (int j = 0; j < k; ++j)
+      if (row[j] != 0.0) c[terms] = h * row[j], vs[terms] = V[j], as[terms] = A[j], ++terms;
     for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
-      seg(X, b, m) = seg(s.x0, b, m);
-      seg(vk, b, m) = seg(s.v0, b, m);
-      for (int j = 0; j < k; ++j) {
-        if (row[j] == 0.0) continue;
-        seg(X, b, m) += (h * row[j]) * seg(V[j], b, m);
-        seg(vk, b, m) += (h * row[j]) * seg(A[j], b, m);
-      }
+      detail::combine(X, s.x0, vs, c, terms, b, static_cast<std::size_t>(m));
+      detail::combine(vk, s.v0, as, c, terms, b, static_cast<std::size_t>(m));
     });
     d.accelerations(X, vk, t + tab_.c[k] * h, ak);
     V[k] = vk;
     A[k] = ak;
   }
+  double c[7];
+  const double *vs[7], *as[7];
+  int terms = 0;
+  for (int j = 0; j < S; ++j)
+    if (tab_.e[j] != 0.0) c[terms] = h * tab_.e[j], vs[terms] = V[j], as[terms] = A[j], ++terms;
   for_segments(s.len, [&](std::size_t b, Eigen::Index m) {
-    seg(ex, b, m) = 0.0;
-    seg(ev, b, m) = 0.0;
-    for (int j = 0; j < S; ++j) {
-      if (tab_.e[j] == 0.0) continue;
-      seg(ex, b, m) += (h * tab_.e[j]) * seg(V[j], b, m);
-      seg(ev, b, m) += (h * tab_.e[j]) * seg(A[j], b, m);
-    }
+    detail::combine(ex, nullptr, vs, c, terms, b, static_cast<std::size_t>(m));
+    detail::combine(ev, nullptr, as, c, terms, b, static_cast<std::size_t>(m));
   });
   return ctl_->error(ex, s.x0, X, ev, s.v0, V[S - 1], s.len);
 }

@@ -27,6 +27,31 @@ void for_segments(std::size_t len, F&& f) {
 inline Seg seg(double* p, std::size_t b, Eigen::Index m) { return Seg(p + b, m); }
 inline CSeg seg(const double* p, std::size_t b, Eigen::Index m) { return CSeg(p + b, m); }
 
+// out = base + c[0] in[0] + c[1] in[1] + ... over [b, b + m) (base null: 0),
+// in blocks of 8 lanes held in registers: one pass over memory and no
+// expression set-up per term, which for a few-body state (24 doubles) cost
+// more than the arithmetic. The operations are those of out = base, then
+// out += c_j * in_j for j in order, lane for lane, so the bits are too.
+inline void combine(double* out, const double* base, const double* const* in, const double* c, int terms, std::size_t b,
+                    std::size_t m) {
+  constexpr std::size_t kLanes = 8;
+  const std::size_t e = b + m, whole = b + m / kLanes * kLanes;
+  for (std::size_t i = b; i < whole; i += kLanes) {
+    double acc[kLanes];
+    for (std::size_t l = 0; l < kLanes; ++l) acc[l] = base ? base[i + l] : 0.0;
+    for (int j = 0; j < terms; ++j) {
+      const double cj = c[j], *p = in[j] + i;
+      for (std::size_t l = 0; l < kLanes; ++l) acc[l] += cj * p[l];
+    }
+    for (std::size_t l = 0; l < kLanes; ++l) out[i + l] = acc[l];
+  }
+  for (std::size_t i = whole; i < e; ++i) {
+    double acc = base ? base[i] : 0.0;
+    for (int j = 0; j < terms; ++j) acc += c[j] * in[j][i];
+    out[i] = acc;
+  }
+}
+
 // The pass of a step that writes the new state into the spare blocks
 // (PhaseSpace x, v apart from x0, v0). An ordinary store first reads every
 // line it writes, which is all the traffic the commit-or-keep step adds
