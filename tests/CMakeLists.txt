@@ -43,7 +43,11 @@ add_executable(partix_tests
 )
 target_link_libraries(partix_tests PRIVATE partix_scene GTest::gtest_main partix_flags)
 # Every test file parses GoogleTest and the public headers: compiled once.
-target_precompile_headers(partix_tests PRIVATE <gtest/gtest.h> "${PROJECT_SOURCE_DIR}/include/partix/partix_scene.hpp")
+# Not under ThreadSanitizer: GCC 12 at -O2 -fsanitize=thread then reports
+# -Warray-bounds false positives from <string> inlined out of the header.
+if(NOT PARTIX_SANITIZE MATCHES "thread")
+  target_precompile_headers(partix_tests PRIVATE <gtest/gtest.h> "${PROJECT_SOURCE_DIR}/include/partix/partix_scene.hpp")
+endif()
 # test_simd compares the back ends of engine/core/simd.hpp through the
 # engine's private kernel headers.
 target_include_directories(partix_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine)
