@@ -30,6 +30,7 @@ add_executable(partix_tests
   test_coulomb.cpp
   test_granular.cpp
   test_granular_flow.cpp
+  test_fluids.cpp
   test_reliability.cpp
   test_outputs.cpp
   test_checkpoint.cpp

@@ -36,6 +36,13 @@ inline void shrink(SceneDesc& s) {
       cap(d->disk_count, 3000), cap(d->bulge.count, 500), cap(d->halo.count, 1500);
     if (auto* l = g.get_if<GrainLatticeDesc>())
       l->counts[2] = std::max<std::int64_t>(1, std::min(l->counts[2], 3000 / kScale / (l->counts[0] * l->counts[1])));
+    if (auto* f = g.get_if<FluidBlockDesc>()) {
+      // Fewer layers at the same spacing (the smoothing length is checked
+      // against it).
+      const auto c = f->counts();
+      const std::int64_t layers = std::max<std::int64_t>(1, std::min(c[2], 3000 / kScale / (c[0] * c[1])));
+      f->max.z = f->min.z + f->spacing * static_cast<double>(layers);
+    }
     if (auto* pr = g.get_if<GalaxyPairDesc>())
       cap(pr->galaxy.disk_count, 2000), cap(pr->galaxy.bulge.count, 300), cap(pr->galaxy.halo.count, 700);
   }

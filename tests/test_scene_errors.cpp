@@ -226,6 +226,31 @@ TEST(SceneErrors, GrainLatticeKeys) {
   EXPECT_HAS(error_of(g), "grains need a radius");
 }
 
+TEST(SceneErrors, PbfAndFluidBlockKeys) {
+  const std::string block =
+      "[[generators]]\ntype = \"fluid_block\"\nmax = [0.1, 0.1, 0.1]\nspacing = 0.01\ndensity = 1000.0\n";
+  const std::string pbf = "[[forces]]\ntype = \"pbf\"\n";
+  EXPECT_HAS(error_of(pbf), "'forces[0].smoothing_length': missing required key (expected a number > 0)");
+  EXPECT_HAS(error_of(pbf + "smoothing_length = -1\n"), "bad.toml:3:20: key 'forces[0].smoothing_length'");
+  EXPECT_HAS(error_of(pbf + "smoothing_length = 0.02\niterations = 0\n"), "'forces[0].iterations'");
+  EXPECT_HAS(error_of(pbf + "smoothing_length = 0.02\nartificial_pressure_radius = 1.0\n"),
+             "'forces[0].artificial_pressure_radius': expected a number in (0, 1)");
+  EXPECT_HAS(error_of(pbf + "smoothing_length = 0.02\nxsph_viscosity = 2\n"), "'forces[0].xsph_viscosity'");
+  EXPECT_HAS(error_of(pbf + "smoothing_length = 0.02\nvorticity = -1\n"), "'forces[0].vorticity'");
+  EXPECT_HAS(error_of(pbf + "smoothing_length = 0.02\nviscosity = 0.1\n"), "'forces[0].viscosity': unknown key");
+  // h against the spacing the masses and rest density give (0.01 here).
+  EXPECT_HAS(error_of(block + pbf + "smoothing_length = 0.05\n"),
+             "pbf.smoothing_length: h = 0.05 is 5 particle spacings");
+  EXPECT_EQ(error_of(block + pbf + "smoothing_length = 0.02\n"), "");
+  EXPECT_HAS(error_of("[simulation]\nintegrator = \"dopri5\"\n" + block + pbf + "smoothing_length = 0.02\n"),
+             "pbf projects positions after each step of a fixed size, which 'dopri5' does not take");
+  const std::string g = "[[generators]]\ntype = \"fluid_block\"\n";
+  EXPECT_HAS(error_of(g + "spacing = 2\n"), "'generators[0].spacing': expected at most the block's smallest side (1)");
+  EXPECT_HAS(error_of(g + "spacing = 0\n"), "'generators[0].spacing'");
+  EXPECT_HAS(error_of(g + "min = [0, 0, 2]\n"), "'generators[0].max'");
+  EXPECT_HAS(error_of(g + "density = -3\n"), "'generators[0].density'");
+}
+
 TEST(SceneErrors, EmFieldKeys) {
   const std::string f = "[[forces]]\ntype = \"em_field\"\n";
   EXPECT_HAS(error_of(f), "bad.toml:1:1: key 'forces[0].electric': missing required key");

@@ -258,6 +258,20 @@ void System::integrate(double h, double t_limit) {
 
 void System::collide() {
   ScopedTimer t(profile_, "collide");
+  for (const auto& k : kernels_) {
+    if (!k->projects()) continue;
+    // The pairs of the predicted positions (the grid rebuilds; a Verlet
+    // list or a k-d tree with a skin only when stale).
+    if (neighbors_) neighbors_->update(positions(), false);
+    ScopedTimer timer(profile_, k->name());
+    k->project({.store = store_,
+                .dt = last_dt_,
+                .step = step_,
+                .neighbors = neighbors_.get(),
+                .colliders = colliders_,
+                .profile = &profile_});
+    a_valid_ = false;
+  }
   if (resolve_collisions(colliders_, store_) > 0) a_valid_ = false;
   for (const auto& k : kernels_)
     if (k->constrain(store_, step_)) a_valid_ = false;

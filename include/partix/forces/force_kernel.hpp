@@ -28,6 +28,8 @@ namespace partix {
 
 class Neighbors;  ///< partix/spatial/neighbors.hpp
 class Octree;     ///< partix/spatial/octree.hpp
+class Collider;   ///< partix/system/collider.hpp
+class Profile;    ///< partix/system/profile.hpp
 
 /// Neighbour structure a kernel prefers under simulation.neighbors = "auto".
 enum class Spatial : std::uint8_t { None, Grid, KdTree };
@@ -88,6 +90,23 @@ struct ForceState {
   double mass(std::size_t i) const { return store.mass(i); }
 };
 
+/// What a position-based kernel (PBF) projects: the store holds the step's
+/// predicted state, the integrator's unconstrained (x*, v*) under the other
+/// kernels' forces, which the kernel moves onto its constraints.
+struct ProjectionState {
+  ParticleStore& store;
+  double dt;          ///< the step just taken
+  std::int64_t step;  ///< its number (1 for the first)
+  /// Brought up to date with the predicted positions: the kernel's pairs
+  /// are those of x*, found once per step as Macklin & Mueller do.
+  const Neighbors* neighbors = nullptr;
+  /// The scene's colliders, for the kernel to apply inside its iterations
+  /// (the system applies them once more afterwards, with their response).
+  std::span<const std::unique_ptr<Collider>> colliders{};
+  /// Where the kernel may time its parts (`partix run --profile`); may be null.
+  Profile* profile = nullptr;
+};
+
 /// What a kernel without a Jacobian knows of its fastest motion, for the
 /// stability advisor (`partix info`): an angular frequency and what sets it.
 struct FrequencyHint {
@@ -134,6 +153,14 @@ class ForceKernel {
   /// (boids keep their speeds within bounds and add heading noise here).
   /// Returns whether it changed the state.
   virtual bool constrain(ParticleStore& /*store*/, std::int64_t /*step*/) const { return false; }
+  /// Position-based dynamics: true for a kernel whose constraints act on
+  /// positions after each step (PBF), in the collide phase before the
+  /// colliders. project() moves the store's predicted positions x* to x
+  /// and adds (x - x*) / dt to the velocities (the paper's v = (x - x_0) /
+  /// dt, since x* = x_0 + dt v* under semi-implicit Euler). Such a kernel
+  /// usually adds no acceleration of its own.
+  virtual bool projects() const { return false; }
+  virtual void project(const ProjectionState& /*s*/) const {}
   /// A velocity-dependent magnetic part a = (q/m) v x B, which the Boris
   /// pusher rotates exactly: such a kernel adds its gyro vectors
   /// Omega_i = q_i B(x_i) / m_i (3*stride block, rad/time) to omega, and
