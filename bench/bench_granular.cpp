@@ -43,11 +43,7 @@ void granular(benchmark::State& st) {
   st.counters["contacts_per_particle"] = contacts / np;
   const double store = static_cast<double>(sys->store().bytes_per_particle());
   st.counters["bytes_per_particle"] = store + sys->spatial_bytes_per_particle() + static_cast<double>(g->bytes()) / np;
-  auto spent = [&](const char* name) {
-    const Profile::Entry* a = sys->profile().find(name);
-    const Profile::Entry* b = before.find(name);
-    return (a ? a->total_s : 0.0) - (b ? b->total_s : 0.0);
-  };
+  auto spent = [&](const char* name) { return bench::seconds_since(sys->profile(), before, name); };
   const double total = spent("step");
   if (total > 0.0) {
     st.counters["share_neighbours"] = spent("rebuild") / total;

@@ -202,6 +202,28 @@ TEST(Fluids, DoubleDamBreakStaysFiniteAndInsideFor10000Steps) {
   EXPECT_LT(worst, 0.2);
 }
 
+TEST(Fluids, PourFillsTheTankAtTheEmittersRateWithoutLoss) {
+  SceneDesc s = load_scene(std::string(PARTIX_SCENES) + "/pour.toml");
+  const double rate = s.emitters.at(0).rate;
+  auto sys = build_system(s);
+  const int steps = kReduced ? 200 : 1200;
+  double worst = 0.0;
+  for (int k = 1; k <= steps; ++k) {
+    sys->step();
+    if (k % 100 != 0) continue;
+    ASSERT_EQ(outside(*sys, {0, 0, 0}, {0.1, 0.1, 0.3}), "") << "step " << k;
+    worst = std::max(worst, extra(sys->diagnostics(), "density_error_max"));
+  }
+  // Every particle emitted is still there, at the emitter's rate.
+  EXPECT_EQ(sys->store().size(), sys->emitted());
+  EXPECT_EQ(sys->culled(), 0u);
+  // (within the fraction each emitter carries between steps, and one step)
+  EXPECT_NEAR(static_cast<double>(sys->emitted()), rate * sys->time(), 2.0);
+  std::printf("pour: %zu particles at t = %.2f s, largest compression %.3f\n", sys->store().size(), sys->time(), worst);
+  // The jet's impact compresses the pool a little, never by much.
+  EXPECT_LT(worst, 0.05);
+}
+
 TEST(Fluids, SameBitsWithOneTwoAndThreeThreads) {
   SceneDesc s = load_scene(std::string(PARTIX_SCENES) + "/dam_break.toml");
   s.forces.at(1).get_if<PbfDesc>()->vorticity = 0.05;  // the vorticity passes too

@@ -85,6 +85,8 @@ class Pbf final : public ForceKernel {
   const PbfDesc& desc() const { return d_; }
   /// Bytes of the last step's neighbour lists and scratch.
   std::size_t bytes() const;
+  /// Neighbour pairs (each counted from both sides) of the last step's lists.
+  std::size_t neighbour_pairs() const { return list_.size(); }
 
   /// The SPH kernels of the paper (3D), public for their tests.
   static double poly6(double r2, double h);
