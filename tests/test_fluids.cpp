@@ -85,7 +85,10 @@ TEST(Fluids, HydrostaticColumnStaysIncompressibleAndSettles) {
   auto sys = build_system(column_scene(4));
   const std::size_t n0 = sys->store().size();
   ASSERT_EQ(n0, 2500u);
-  const int steps = kReduced ? 400 : 2000;
+  // The column starts at the target density and first falls into the
+  // compression that carries its weight: the bounds apply once that has
+  // settled (0.25 s in; sanitizer builds stop at 0.4 s).
+  const int steps = kReduced ? 800 : 2000, settled = 500;
   double peak = 0.0, last = 0.0, worst_max = 0.0, worst_mean = 0.0;
   for (int k = 1; k <= steps; ++k) {
     sys->step();
@@ -93,8 +96,7 @@ TEST(Fluids, HydrostaticColumnStaysIncompressibleAndSettles) {
     const Diagnostics d = sys->diagnostics();
     peak = std::max(peak, d.kinetic);
     last = d.kinetic;
-    // Past the first settling (the column's own weight compresses it).
-    if (k >= steps / 4) {
+    if (k >= settled) {
       worst_max = std::max(worst_max, extra(d, "density_error_max"));
       worst_mean = std::max(worst_mean, extra(d, "density_error_mean"));
     }
@@ -124,7 +126,9 @@ TEST(Fluids, DensityErrorFallsAsIterationsRise) {
     }
     const double mean = sum / rows;
     std::printf("%d iterations: mean density error %.5f\n", it, mean);
-    EXPECT_LT(mean, previous) << it << " iterations";
+    // Each doubling cuts the error by a quarter at least (measured: by 45%
+    // to 55%).
+    EXPECT_LT(mean, 0.75 * previous) << it << " iterations";
     previous = mean;
   }
 }
@@ -198,8 +202,9 @@ TEST(Fluids, DoubleDamBreakStaysFiniteAndInsideFor10000Steps) {
   }
   EXPECT_EQ(sys->store().size(), n0);
   std::printf("double dam break: %d steps, largest compression %.3f\n", steps, worst);
-  // A splash compresses the liquid where the columns meet, never by much.
-  EXPECT_LT(worst, 0.2);
+  // A splash compresses the liquid where the columns meet, never by much
+  // (measured: 0.4%).
+  EXPECT_LT(worst, 0.02);
 }
 
 TEST(Fluids, PourFillsTheTankAtTheEmittersRateWithoutLoss) {
@@ -239,7 +244,7 @@ TEST(Fluids, SameBitsWithOneTwoAndThreeThreads) {
 }
 
 TEST(Fluids, VorticityConfinementKeepsAVortexSpinning) {
-  // A cylinder of liquid spinning about z in a closed box, no gravity:
+  // A slab of liquid spinning about z in a closed box, no gravity:
   // XSPH viscosity and the solver's noise drain its rotation, which
   // confinement puts back where the vorticity is.
   auto spin_left = [](double epsilon) {

@@ -227,8 +227,9 @@ TEST(SceneErrors, GrainLatticeKeys) {
 }
 
 TEST(SceneErrors, PbfAndFluidBlockKeys) {
+  const std::string sie = "[simulation]\nintegrator = \"semi-implicit-euler\"\n";
   const std::string block =
-      "[[generators]]\ntype = \"fluid_block\"\nmax = [0.1, 0.1, 0.1]\nspacing = 0.01\ndensity = 1000.0\n";
+      sie + "[[generators]]\ntype = \"fluid_block\"\nmax = [0.1, 0.1, 0.1]\nspacing = 0.01\ndensity = 1000.0\n";
   const std::string pbf = "[[forces]]\ntype = \"pbf\"\n";
   EXPECT_HAS(error_of(pbf), "'forces[0].smoothing_length': missing required key (expected a number > 0)");
   EXPECT_HAS(error_of(pbf + "smoothing_length = -1\n"), "bad.toml:3:20: key 'forces[0].smoothing_length'");
@@ -240,10 +241,21 @@ TEST(SceneErrors, PbfAndFluidBlockKeys) {
   EXPECT_HAS(error_of(pbf + "smoothing_length = 0.02\nviscosity = 0.1\n"), "'forces[0].viscosity': unknown key");
   // h against the spacing the masses and rest density give (0.01 here).
   EXPECT_HAS(error_of(block + pbf + "smoothing_length = 0.05\n"),
-             "pbf.smoothing_length: h = 0.05 is 5 particle spacings");
+             "bad.toml:10:20: key 'forces[0].smoothing_length': h = 0.05 is 5 particle spacings");
+  // A scene that starts empty and pours: the emitter's particles count.
+  EXPECT_HAS(
+      error_of(sie + "[particles]\nmass = 1e-6\n[[emitters]]\nrate = 10.0\n" + pbf + "smoothing_length = 0.05\n"),
+      "'forces[0].smoothing_length': h = 0.05 is 50 particle spacings");
+  EXPECT_HAS(error_of(pbf + "smoothing_length = 0.02\nrelaxation = 0\n"), "'forces[0].relaxation'");
+  EXPECT_HAS(error_of(pbf + "smoothing_length = 0.02\nartificial_pressure_exponent = 9\n"),
+             "'forces[0].artificial_pressure_exponent'");
+  EXPECT_HAS(error_of(pbf + "smoothing_length = 0.02\nunilateral = 1\n"), "'forces[0].unilateral'");
   EXPECT_EQ(error_of(block + pbf + "smoothing_length = 0.02\n"), "");
-  EXPECT_HAS(error_of("[simulation]\nintegrator = \"dopri5\"\n" + block + pbf + "smoothing_length = 0.02\n"),
-             "pbf projects positions after each step of a fixed size, which 'dopri5' does not take");
+  const std::string other = block.substr(sie.size());
+  EXPECT_HAS(error_of("[simulation]\nintegrator = \"dopri5\"\n" + other + pbf + "smoothing_length = 0.02\n"),
+             "simulation.integrator is 'dopri5', expected \"semi-implicit-euler\"");
+  EXPECT_HAS(error_of("[simulation]\nintegrator = \"leapfrog\"\n" + other + pbf + "smoothing_length = 0.02\n"),
+             "bad.toml:9:8: key 'forces[0].type': pbf projects the positions semi-implicit Euler predicts");
   const std::string g = "[[generators]]\ntype = \"fluid_block\"\n";
   EXPECT_HAS(error_of(g + "spacing = 2\n"), "'generators[0].spacing': expected at most the block's smallest side (1)");
   EXPECT_HAS(error_of(g + "spacing = 0\n"), "'generators[0].spacing'");

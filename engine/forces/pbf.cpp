@@ -1,14 +1,19 @@
 #include "partix/forces/pbf.hpp"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <numbers>
 #include <optional>
+#include <stdexcept>
+#include <string>
 
 #include "partix/core/parallel.hpp"
 #include "partix/plugin/keys.hpp"
 #include "partix/spatial/neighbors.hpp"
+#include "partix/spatial/uniform_grid.hpp"
 #include "partix/system/collider.hpp"
 #include "partix/system/profile.hpp"
 
@@ -34,6 +39,12 @@ struct Vec {
 
 Pbf::Pbf(const PbfDesc& d, double spacing) : d_(d) {
   const double h = d.smoothing_length;
+  if (!(h > 0.0) || !std::isfinite(h)) throw std::invalid_argument("pbf: smoothing_length must be > 0");
+  if (!(d.rest_density > 0.0)) throw std::invalid_argument("pbf: rest_density must be > 0");
+  if (d.iterations < 1) throw std::invalid_argument("pbf: iterations must be >= 1");
+  if (!(d.relaxation > 0.0)) throw std::invalid_argument("pbf: relaxation must be > 0");
+  if (!(d.artificial_pressure_radius > 0.0 && d.artificial_pressure_radius < 1.0))
+    throw std::invalid_argument("pbf: artificial_pressure_radius must be in (0, 1)");
   rho_target_ = d.rest_density * (spacing > 0.0 ? lattice_factor(spacing, h) : 1.0);
   h2_ = h * h;
   const double dq = d.artificial_pressure_radius * h;
@@ -102,7 +113,8 @@ std::string Pbf::describe() const {
   return buf;
 }
 
-void Pbf::densities(const ParticleStore& store, const PointsView& p, const Neighbors& nb,
+template <class Structure>
+void Pbf::densities(const ParticleStore& store, const PointsView& p, const Structure& nb,
                     std::vector<double>& rho) const {
   const std::size_t n = p.n;
   const Masses m(store);
@@ -111,7 +123,11 @@ void Pbf::densities(const ParticleStore& store, const PointsView& p, const Neigh
   parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
       double r = m[i] * w0;
-      nb.for_each(p, i, h, [&](std::size_t j, double, double, double, double d2) { r += m[j] * poly6(d2, h); });
+      auto add = [&](std::size_t j, double, double, double, double d2) { r += m[j] * poly6(d2, h); };
+      if constexpr (requires { nb.for_each(p, i, h, add); })
+        nb.for_each(p, i, h, add);
+      else
+        nb.for_each_neighbor(p, i, h, add);
       rho[i] = r;
     }
   });
@@ -125,7 +141,7 @@ std::size_t Pbf::bytes() const {
 void Pbf::project(const ProjectionState& s) const {
   ParticleStore& store = s.store;
   const std::size_t n = store.size(), st = store.stride();
-  if (n == 0 || !s.neighbors) return;
+  if (n == 0 || !s.neighbors || !(s.dt > 0.0)) return;
   double* x = store.vec(Attr::Position);
   double* v = store.vec(Attr::Velocity);
   const Masses m(store);
@@ -158,7 +174,14 @@ void Pbf::project(const ProjectionState& s) const {
       }
     }
   });
-  for (std::size_t i = 0; i < n; ++i) start_[i + 1] += start_[i];
+  std::uint64_t pairs = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    pairs += start_[i + 1];
+    if (pairs > UINT32_MAX)
+      throw std::length_error("pbf: more than 2^32 neighbour pairs (" + std::to_string(n) +
+                              " particles): too many for the kernel's 32-bit lists");
+    start_[i + 1] = static_cast<std::uint32_t>(pairs);
+  }
   list_.resize(start_[n]);
   parallel_for(blocks, 1, [&](std::size_t b0, std::size_t b1) {
     for (std::size_t b = b0; b < b1; ++b)
@@ -171,6 +194,17 @@ void Pbf::project(const ProjectionState& s) const {
   dx_.resize(3 * n);
   for (int c = 0; c < 3; ++c) std::copy(x + c * st, x + c * st + n, x_star_.begin() + c * n);
   auto pos = [&](std::size_t i) { return Vec{x[i], x[st + i], x[2 * st + i]}; };
+  // Coincident particles (two generators overlapping, a point emitter)
+  // have no direction between them, and the gradient would leave them
+  // stacked: they part along x, the lower id toward -x, as a pair a
+  // hair apart would (the gradient's limit at r -> 0 has a finite length).
+  const std::uint64_t* ids = store.ids();
+  const double hair = 1e-9 * h;
+  auto apart = [&](std::size_t i, std::size_t j, double& dx, double& dy, double& dz, double& r2) {
+    dx = ids[i] < ids[j] ? -hair : hair;
+    dy = dz = 0.0;
+    r2 = hair * hair;
+  };
 
   for (int it = 0; it < d_.iterations; ++it) {
     parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
@@ -179,18 +213,18 @@ void Pbf::project(const ProjectionState& s) const {
         double rho = m[i] * w0, gx = 0.0, gy = 0.0, gz = 0.0, sum2 = 0.0;
         for (std::uint32_t k = start_[i]; k < start_[i + 1]; ++k) {
           const std::size_t j = list_[k];
-          const double dx = xi.x - x[j], dy = xi.y - x[st + j], dz = xi.z - x[2 * st + j];
-          const double r2 = (dx * dx + dy * dy) + dz * dz;
+          double dx = xi.x - x[j], dy = xi.y - x[st + j], dz = xi.z - x[2 * st + j];
+          double r2 = (dx * dx + dy * dy) + dz * dz;
           if (r2 >= h2) continue;
           const double u = h2 - r2;
           rho += m[j] * c_poly * u * u * u;
-          if (r2 <= 0.0) continue;
+          if (r2 <= 0.0) apart(i, j, dx, dy, dz, r2);
           const double r = std::sqrt(r2), w = h - r;
           const double g = m[j] * inv_rho0 * c_spiky * w * w / r;
           gx += g * dx;
           gy += g * dy;
           gz += g * dz;
-          sum2 += g * g * r2;
+          if (!(pinned && pinned[j])) sum2 += g * g * r2;  // a pinned neighbour does not move
         }
         double c = rho * inv_rho0 - 1.0;
         if (d_.unilateral) c = std::max(c, 0.0);
@@ -204,9 +238,10 @@ void Pbf::project(const ProjectionState& s) const {
         double ax = 0.0, ay = 0.0, az = 0.0;
         for (std::uint32_t k = start_[i]; k < start_[i + 1]; ++k) {
           const std::size_t j = list_[k];
-          const double dx = xi.x - x[j], dy = xi.y - x[st + j], dz = xi.z - x[2 * st + j];
-          const double r2 = (dx * dx + dy * dy) + dz * dz;
-          if (r2 >= h2 || r2 <= 0.0) continue;
+          double dx = xi.x - x[j], dy = xi.y - x[st + j], dz = xi.z - x[2 * st + j];
+          double r2 = (dx * dx + dy * dy) + dz * dz;
+          if (r2 >= h2) continue;
+          if (r2 <= 0.0) apart(i, j, dx, dy, dz, r2);
           double corr = 0.0;
           if (d_.artificial_pressure > 0.0) {
             const double u = h2 - r2;
@@ -241,8 +276,11 @@ void Pbf::project(const ProjectionState& s) const {
     });
   }
 
-  // v = (x - x_0) / dt, with x* - x_0 = dt v* already in v*.
-  const double inv_dt = 1.0 / s.dt;
+  // v = (x - x_0) / dt, with x* - x_0 = dt v* already in v*. A step
+  // shortened to land on an output time would turn the last step's
+  // residual compression into a velocity of order 1/dt: the correction is
+  // spread over the nominal step instead.
+  const double inv_dt = 1.0 / std::max(s.dt, s.dt_nominal);
   parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
     for (int c = 0; c < 3; ++c)
       for (std::size_t i = b; i < e; ++i) v[c * st + i] += (x[c * st + i] - x_star_[c * n + i]) * inv_dt;
@@ -333,9 +371,13 @@ void Pbf::project(const ProjectionState& s) const {
 
 void Pbf::measures(const ForceState& s, std::vector<std::pair<std::string, double>>& out) const {
   double mean = 0.0, worst = 0.0;
-  if (s.n() > 0 && s.neighbors) {
+  if (s.n() > 0) {
+    // A grid of these positions: the system's was built for the predicted
+    // ones, and the projection moved particles since.
+    UniformGrid grid;
+    grid.build(s.points(), d_.smoothing_length);
     std::vector<double> rho;
-    densities(s.store, s.points(), *s.neighbors, rho);
+    densities(s.store, s.points(), grid, rho);
     const double inv = 1.0 / rho_target_;
     mean = deterministic_sum(s.n(), [&](std::size_t i) { return std::max(rho[i] * inv - 1.0, 0.0); }) /
            static_cast<double>(s.n());
@@ -345,5 +387,8 @@ void Pbf::measures(const ForceState& s, std::vector<std::pair<std::string, doubl
   out.emplace_back("density_error_max", worst);
   out.emplace_back("pbf_iterations", d_.iterations);
 }
+
+template void Pbf::densities(const ParticleStore&, const PointsView&, const Neighbors&, std::vector<double>&) const;
+template void Pbf::densities(const ParticleStore&, const PointsView&, const UniformGrid&, std::vector<double>&) const;
 
 }  // namespace partix

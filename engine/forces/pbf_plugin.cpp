@@ -1,7 +1,9 @@
 // The PBF kernel's scene keys, and the checks only a whole scene allows:
-// a fixed-step integrator, and a smoothing length that spans neighbours.
+// semi-implicit Euler, and a smoothing length that spans neighbours.
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "partix/core/error.hpp"
 #include "partix/forces/pbf.hpp"
@@ -11,34 +13,67 @@
 #include "partix/system.hpp"
 
 namespace partix {
+namespace {
+
+// v = v* + (x - x*) / dt is the paper's (x - x_0) / dt only when
+// x* = x_0 + dt v*: semi-implicit Euler. Under another method a particle
+// resting on the floor would keep a velocity of order dt g.
+constexpr std::string_view kIntegrator = "semi-implicit-euler";
+
+std::string integrator_problem(const std::string& name) {
+  if (name == kIntegrator) return "";
+  return "pbf projects the positions semi-implicit Euler predicts (x* = x + dt v*, so that (x - x*) / dt is the "
+         "velocity correction); simulation.integrator is '" +
+         name + "', expected \"" + std::string(kIntegrator) + "\"";
+}
+
+// The particle volume m / rho_0 gives the spacing a liquid at rest has; the
+// paper's kernels need about two spacings of support (26 to 40
+// neighbours). Far from that the constraint is too stiff or too soft.
+std::string spacing_problem(double h, double mass, double rest_density) {
+  const double spacing = std::cbrt(mass / rest_density), ratio = h / spacing;
+  if (ratio >= 1.5 && ratio <= 4.0) return "";
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "h = %g is %.3g particle spacings (the spacing %.4g is (m / rest_density)^(1/3) for particles of "
+                "mass %g); expected 1.5 to 4 (2 is usual)",
+                h, ratio, spacing, mass);
+  return buf;
+}
+
+}  // namespace
+
+void PbfDesc::check(const SceneDesc& s, Keys& k) const {
+  if (const std::string e = integrator_problem(s.system.integrator); !e.empty()) k.fail("type", e);
+  // Every mass the scene places or emits (unset: the uniform mass).
+  std::vector<double> m;
+  const double um = s.system.uniform_mass;
+  for (const BodyDesc& b : s.bodies) m.push_back(b.mass.value_or(um));
+  for (const GeneratorDesc& g : s.generators) g.masses(s, m);
+  for (const EmitterDesc& e : s.emitters) m.push_back(e.mass > 0.0 ? e.mass : um);
+  for (double mass : m)
+    if (mass > 0.0)
+      if (const std::string e = spacing_problem(smoothing_length, mass, rest_density); !e.empty())
+        k.fail("smoothing_length", e);
+}
 
 std::unique_ptr<ForceKernel> PbfDesc::build(BuildContext& c) const {
-  const IntegratorPlugin* integ = registry().integrators.find(c.scene.system.integrator);
-  if (integ && integ->family != IntegratorFamily::Fixed)
-    throw SceneError("simulation.integrator: pbf projects positions after each step of a fixed size, which '" +
-                     c.scene.system.integrator +
-                     "' does not take; expected a fixed-step integrator (\"semi-implicit-euler\", as the paper)");
+  // A C++ host reaches this without the loader's check().
+  if (const std::string e = integrator_problem(c.scene.system.integrator); !e.empty()) throw SceneError(e);
   const ParticleStore& store = c.system.store();
-  double spacing = 0.0;
-  // The particle volume m / rho_0 gives the spacing a liquid at rest has;
-  // the paper's kernels need about two spacings of support (26 to 40
-  // neighbours). Far from that the constraint is too stiff or too soft.
+  // The lattice the liquid stands on: the placed particles' mean mass, or
+  // (a scene that starts empty and pours) the uniform mass emitters give.
+  double mass = store.uniform_mass();
   if (store.size() > 0) {
-    double mean_mass = 0.0;
-    for (std::size_t i = 0; i < store.size(); ++i) mean_mass += store.mass(i);
-    mean_mass /= static_cast<double>(store.size());
-    spacing = std::cbrt(mean_mass / rest_density);
-    const double ratio = smoothing_length / spacing;
-    if (ratio < 1.5 || ratio > 4.0) {
-      char buf[256];
-      std::snprintf(buf, sizeof buf,
-                    "pbf.smoothing_length: h = %g is %.3g particle spacings (the spacing %.4g is (m / "
-                    "rest_density)^(1/3)); expected 1.5 to 4 (2 is usual)",
-                    smoothing_length, ratio, spacing);
-      throw SceneError(buf);
-    }
+    mass = 0.0;
+    for (std::size_t i = 0; i < store.size(); ++i) mass += store.mass(i);
+    mass /= static_cast<double>(store.size());
+  } else if (!c.scene.emitters.empty() && c.scene.emitters.front().mass > 0.0) {
+    mass = c.scene.emitters.front().mass;
   }
-  return std::make_unique<Pbf>(*this, spacing);
+  if (const std::string e = spacing_problem(smoothing_length, mass, rest_density); !e.empty())
+    throw SceneError("pbf.smoothing_length: " + e);
+  return std::make_unique<Pbf>(*this, std::cbrt(mass / rest_density));
 }
 
 }  // namespace partix

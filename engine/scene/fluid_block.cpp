@@ -43,7 +43,7 @@ PARTIX_PLUGIN(generator_fluid_block) {
                .keys = {{"min", "[0, 0, 0]", "length", "lower corner of the block"},
                         {"max", "[1, 1, 1]", "length", "upper corner, at least one spacing above min on every axis"},
                         {"spacing", "0.1", "length", "lattice spacing, > 0"},
-                        {"density", "0", "mass/length^3", "> 0: mass = density spacing^3 (else the uniform mass)"},
+                        {"density", "unset", "mass/length^3", "> 0: mass = density spacing^3 (else the uniform mass)"},
                         {"velocity", "[0, 0, 0]", "length/time", "initial velocity of every particle"}}},
        .read = [](Keys& r, const SceneDesc&) -> GeneratorDesc {
          FluidBlockDesc d;
@@ -56,7 +56,9 @@ PARTIX_PLUGIN(generator_fluid_block) {
              r.fail("spacing", "expected at most the block's smallest side (" +
                                    format_number(std::min({d.max.x - d.min.x, d.max.y - d.min.y, d.max.z - d.min.z})) +
                                    ")");
-         if (d.particles() > 2'000'000'000ull) r.fail("spacing", "expected at most 2e9 particles in the block");
+         double sites = 1.0;  // in double: a tiny spacing must not overflow the count
+         for (int c = 0; c < 3; ++c) sites *= std::floor((d.max[c] - d.min[c]) / d.spacing + 1e-9);
+         if (sites > 2e9) r.fail("spacing", "expected at most 2e9 particles in the block, not " + format_number(sites));
          d.density = r.number("density", 0.0, kPositive);
          d.velocity = r.vec3("velocity", d.velocity);
          return d;

@@ -266,6 +266,7 @@ void System::collide() {
     ScopedTimer timer(profile_, k->name());
     k->project({.store = store_,
                 .dt = last_dt_,
+                .dt_nominal = desc_.dt,
                 .step = step_,
                 .neighbors = neighbors_.get(),
                 .colliders = colliders_,

@@ -96,12 +96,15 @@ struct ForceState {
 struct ProjectionState {
   ParticleStore& store;
   double dt;          ///< the step just taken
+  double dt_nominal;  ///< the scene's step (larger than dt when a step was shortened to land on a time)
   std::int64_t step;  ///< its number (1 for the first)
   /// Brought up to date with the predicted positions: the kernel's pairs
   /// are those of x*, found once per step as Macklin & Mueller do.
   const Neighbors* neighbors = nullptr;
   /// The scene's colliders, for the kernel to apply inside its iterations
-  /// (the system applies them once more afterwards, with their response).
+  /// (the system applies them once more afterwards; a particle the kernel
+  /// left on a collider's surface gets no restitution or friction response
+  /// there: its velocity comes from its position change).
   std::span<const std::unique_ptr<Collider>> colliders{};
   /// Where the kernel may time its parts (`partix run --profile`); may be null.
   Profile* profile = nullptr;

@@ -49,6 +49,9 @@ struct PbfDesc {
   int artificial_pressure_exponent = 4;     ///< n
   double xsph_viscosity = 0.01;             ///< c of v_i += c sum_j (m_j / rho_0) (v_j - v_i) W_ij
   double vorticity = 0.0;                   ///< epsilon of f = epsilon (N x omega), length/time (0: off)
+  /// Whole-scene checks with the table's file and line: semi-implicit
+  /// Euler, and h against the spacing of every mass the scene places.
+  void check(const SceneDesc& s, Keys& k) const;
   std::unique_ptr<ForceKernel> build(BuildContext& c) const;
 };
 
@@ -93,8 +96,10 @@ class Pbf final : public ForceKernel {
   /// d/dr of the spiky kernel 15 / (pi h^6) (h - r)^3, as a factor g with
   /// grad W(d) = g * d (d the displacement, r = |d|).
   static double spiky_gradient_factor(double r, double h);
-  /// Each particle's density at positions p (neighbour pairs from nb).
-  void densities(const ParticleStore& store, const PointsView& p, const Neighbors& nb, std::vector<double>& rho) const;
+  /// Each particle's density at positions p (neighbour pairs from nb: a
+  /// Neighbors or a UniformGrid built for p).
+  template <class Structure>
+  void densities(const ParticleStore& store, const PointsView& p, const Structure& nb, std::vector<double>& rho) const;
 
  private:
   PbfDesc d_;
