@@ -31,10 +31,6 @@ struct Masses {
   double operator[](std::size_t i) const { return m ? m[i] : uniform; }
 };
 
-struct Vec {
-  double x, y, z;
-};
-
 }  // namespace
 
 Pbf::Pbf(const PbfDesc& d, double spacing) : d_(d) {
@@ -113,21 +109,20 @@ std::string Pbf::describe() const {
   return buf;
 }
 
-template <class Structure>
-void Pbf::densities(const ParticleStore& store, const PointsView& p, const Structure& nb,
+void Pbf::densities(const ParticleStore& store, const PointsView& p, const UniformGrid& grid,
                     std::vector<double>& rho) const {
   const std::size_t n = p.n;
   const Masses m(store);
-  const double h = d_.smoothing_length, w0 = poly6(0.0, h);
+  const double h = d_.smoothing_length, h2 = h2_, c_poly = poly6(0.0, h) / (h2 * h2 * h2);
   rho.assign(n, 0.0);
   parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
-      double r = m[i] * w0;
-      auto add = [&](std::size_t j, double, double, double, double d2) { r += m[j] * poly6(d2, h); };
-      if constexpr (requires { nb.for_each(p, i, h, add); })
-        nb.for_each(p, i, h, add);
-      else
-        nb.for_each_neighbor(p, i, h, add);
+      double r = m[i] * c_poly * h2 * h2 * h2;
+      grid.for_each_neighbor(p, i, h, [&](std::size_t j, double, double, double, double d2) {
+        if (d2 >= h2) return;
+        const double u = h2 - d2;
+        r += m[j] * c_poly * u * u * u;
+      });
       rho[i] = r;
     }
   });
@@ -193,7 +188,7 @@ void Pbf::project(const ProjectionState& s) const {
   lambda_.resize(n);
   dx_.resize(3 * n);
   for (int c = 0; c < 3; ++c) std::copy(x + c * st, x + c * st + n, x_star_.begin() + c * n);
-  auto pos = [&](std::size_t i) { return Vec{x[i], x[st + i], x[2 * st + i]}; };
+  auto pos = [&](std::size_t i) { return Vec3{x[i], x[st + i], x[2 * st + i]}; };
   // Coincident particles (two generators overlapping, a point emitter)
   // have no direction between them, and the gradient would leave them
   // stacked: they part along x, the lower id toward -x, as a pair a
@@ -209,7 +204,7 @@ void Pbf::project(const ProjectionState& s) const {
   for (int it = 0; it < d_.iterations; ++it) {
     parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i) {
-        const Vec xi = pos(i);
+        const Vec3 xi = pos(i);
         double rho = m[i] * w0, gx = 0.0, gy = 0.0, gz = 0.0, sum2 = 0.0;
         for (std::uint32_t k = start_[i]; k < start_[i + 1]; ++k) {
           const std::size_t j = list_[k];
@@ -233,7 +228,7 @@ void Pbf::project(const ProjectionState& s) const {
     });
     parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i) {
-        const Vec xi = pos(i);
+        const Vec3 xi = pos(i);
         const double li = lambda_[i];
         double ax = 0.0, ay = 0.0, az = 0.0;
         for (std::uint32_t k = start_[i]; k < start_[i + 1]; ++k) {
@@ -296,7 +291,7 @@ void Pbf::project(const ProjectionState& s) const {
   // omega_i = sum_j V_j (v_j - v_i) x grad_j W_ij (grad_j W_ij = -grad W(x_i - x_j)).
   parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
-      const Vec xi = pos(i);
+      const Vec3 xi = pos(i);
       const double vix = v[i], viy = v[st + i], viz = v[2 * st + i];
       double sx = 0.0, sy = 0.0, sz = 0.0, ox = 0.0, oy = 0.0, oz = 0.0;
       for (std::uint32_t k = start_[i]; k < start_[i + 1]; ++k) {
@@ -337,7 +332,7 @@ void Pbf::project(const ProjectionState& s) const {
     };
     parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i) {
-        const Vec xi = pos(i);
+        const Vec3 xi = pos(i);
         const double wi = mag(i);
         double ex = 0.0, ey = 0.0, ez = 0.0;
         for (std::uint32_t k = start_[i]; k < start_[i + 1]; ++k) {
@@ -387,8 +382,5 @@ void Pbf::measures(const ForceState& s, std::vector<std::pair<std::string, doubl
   out.emplace_back("density_error_max", worst);
   out.emplace_back("pbf_iterations", d_.iterations);
 }
-
-template void Pbf::densities(const ParticleStore&, const PointsView&, const Neighbors&, std::vector<double>&) const;
-template void Pbf::densities(const ParticleStore&, const PointsView&, const UniformGrid&, std::vector<double>&) const;
 
 }  // namespace partix

@@ -45,13 +45,7 @@ std::string spacing_problem(double h, double mass, double rest_density) {
 
 void PbfDesc::check(const SceneDesc& s, Keys& k) const {
   if (const std::string e = integrator_problem(s.system.integrator); !e.empty()) k.fail("type", e);
-  // Every mass the scene places or emits (unset: the uniform mass).
-  std::vector<double> m;
-  const double um = s.system.uniform_mass;
-  for (const BodyDesc& b : s.bodies) m.push_back(b.mass.value_or(um));
-  for (const GeneratorDesc& g : s.generators) g.masses(s, m);
-  for (const EmitterDesc& e : s.emitters) m.push_back(e.mass > 0.0 ? e.mass : um);
-  for (double mass : m)
+  for (double mass : scene_masses(s))  // (-1: masses drawn from a distribution, unknown here)
     if (mass > 0.0)
       if (const std::string e = spacing_problem(smoothing_length, mass, rest_density); !e.empty())
         k.fail("smoothing_length", e);

@@ -13,10 +13,7 @@
 #include "partix/system/collider.hpp"
 
 namespace partix {
-namespace {
 
-// Every per-particle mass value the scene will place (unset: the uniform
-// mass). One value: no mass array, that value is the uniform mass.
 std::vector<double> scene_masses(const SceneDesc& s) {
   const double um = s.system.uniform_mass;
   std::vector<double> m;
@@ -36,6 +33,8 @@ std::vector<double> scene_masses(const SceneDesc& s) {
   m.erase(std::unique(m.begin(), m.end()), m.end());
   return m;
 }
+
+namespace {
 
 // Plans (and builds once) the spatial structures now, so a choice that
 // cannot serve the scene's kernels is a scene error before any step runs.

@@ -24,6 +24,7 @@
 
 #include "partix/forces/force_kernel.hpp"
 #include "partix/plugin/descs.hpp"
+#include "partix/spatial/uniform_grid.hpp"
 
 namespace partix {
 
@@ -96,10 +97,10 @@ class Pbf final : public ForceKernel {
   /// d/dr of the spiky kernel 15 / (pi h^6) (h - r)^3, as a factor g with
   /// grad W(d) = g * d (d the displacement, r = |d|).
   static double spiky_gradient_factor(double r, double h);
-  /// Each particle's density at positions p (neighbour pairs from nb: a
-  /// Neighbors or a UniformGrid built for p).
-  template <class Structure>
-  void densities(const ParticleStore& store, const PointsView& p, const Structure& nb, std::vector<double>& rho) const;
+  /// Each particle's density at positions p, with pairs from a grid built
+  /// for p (cells of at least h).
+  void densities(const ParticleStore& store, const PointsView& p, const UniformGrid& grid,
+                 std::vector<double>& rho) const;
 
  private:
   PbfDesc d_;

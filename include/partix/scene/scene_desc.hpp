@@ -83,6 +83,11 @@ std::unique_ptr<System> build_system(const SceneDesc& scene);
 /// Attributes the scene needs, all allocated before any particle is placed.
 AttrSet scene_attributes(const SceneDesc& scene);
 
+/// Every distinct mass the scene places or emits, sorted (unset: the
+/// uniform mass), with -1 first when some particles draw theirs from a
+/// distribution. One value: no mass array, that value is the uniform mass.
+std::vector<double> scene_masses(const SceneDesc& scene);
+
 /// Particles the scene places before the first step (bodies and generators).
 std::size_t placed_particles(const SceneDesc& scene);
 
