@@ -40,6 +40,8 @@ find_package(tomlplusplus REQUIRED)
 # and pictures (libpng), both private to partix::scene.
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(PNG REQUIRED)
+# Building plans drawn in SVG (crowds), private to partix::scene.
+find_package(pugixml REQUIRED)
 
 add_subdirectory(engine)
 

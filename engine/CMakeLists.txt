@@ -7,7 +7,7 @@
 # PARTIX_PLUGIN registration is found by the build (cmake/PartixPlugins.cmake).
 include(PartixPlugins)
 
-set(_engine_dirs core plugin spatial forces integrate system scene colliders emit)
+set(_engine_dirs core plugin spatial forces integrate system scene colliders emit crowd)
 set(PARTIX_ENGINE_SOURCES "")
 foreach(dir IN LISTS _engine_dirs)
   file(GLOB _found CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
@@ -37,7 +37,7 @@ partix_collect_plugins(partix_scene register_scene_plugins ${CMAKE_CURRENT_BINAR
                        ${PARTIX_SCENE_SOURCES})
 target_link_libraries(partix_scene
   PUBLIC partix
-  PRIVATE tomlplusplus::tomlplusplus HDF5::HDF5 PNG::PNG $<BUILD_INTERFACE:partix_flags>)
+  PRIVATE tomlplusplus::tomlplusplus HDF5::HDF5 PNG::PNG pugixml::pugixml $<BUILD_INTERFACE:partix_flags>)
 
 if(PARTIX_BUILD_CLI)
   find_package(CLI11 REQUIRED)

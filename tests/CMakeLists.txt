@@ -31,6 +31,7 @@ add_executable(partix_tests
   test_granular.cpp
   test_granular_flow.cpp
   test_fluids.cpp
+  test_crowd.cpp
   test_reliability.cpp
   test_outputs.cpp
   test_checkpoint.cpp

@@ -43,6 +43,12 @@ inline void shrink(SceneDesc& s) {
       const std::int64_t layers = std::max<std::int64_t>(1, std::min(c[2], 3000 / kScale / (c[0] * c[1])));
       f->max.z = f->min.z + f->spacing * static_cast<double>(layers);
     }
+    if (auto* c = g.get_if<CrowdDesc>()) {
+      if (c->count > 0) cap(c->count, 3000);
+      if (c->count == 0)
+        c->density =
+            std::min(c->density, 3000.0 / kScale / ((c->region[2] - c->region[0]) * (c->region[3] - c->region[1])));
+    }
     if (auto* pr = g.get_if<GalaxyPairDesc>())
       cap(pr->galaxy.disk_count, 2000), cap(pr->galaxy.bulge.count, 300), cap(pr->galaxy.halo.count, 700);
   }

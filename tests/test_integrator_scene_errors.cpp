@@ -61,7 +61,7 @@ TEST(IntegratorSceneErrors, ClothKeys) {
   EXPECT_HAS(error_of(head + "pin_edge = true\n"), "'generators[0].pin_edge': unknown key");
   EXPECT_HAS(
       error_of("[[generators]]\ntype = \"sheet\"\n"),
-      "expected one of \"cloth\", \"disk_galaxy\", \"file\", \"fluid_block\", \"galaxy_pair\", \"grain_lattice\", "
+      "expected one of \"cloth\", \"crowd\", \"disk_galaxy\", \"file\", \"fluid_block\", \"galaxy_pair\", \"grain_lattice\", "
       "\"orbit\", "
       "\"plummer\", "
       "\"rope\"");

@@ -263,6 +263,48 @@ TEST(SceneErrors, PbfAndFluidBlockKeys) {
   EXPECT_HAS(error_of(g + "density = -3\n"), "'generators[0].density'");
 }
 
+TEST(SceneErrors, SocialForceAndCrowdKeys) {
+  const std::string f = "[[forces]]\ntype = \"social_force\"\n";
+  const std::string crowd = "[[generators]]\ntype = \"crowd\"\nregion = [0, 0, 10, 10]\ncount = 20\n";
+  const std::string walls = "[[forces.walls]]\npoints = [0, 0, 10, 0, 10, 10, 0, 10]\nclosed = true\n";
+  const std::string exits = "[[forces.exits]]\nname = \"door\"\npoints = [11, 0, 11, 10]\n";
+  EXPECT_HAS(error_of(f), "'forces[0].exits': expected exits (agents walk to the nearest) or a fixed direction");
+  EXPECT_HAS(error_of(f + "range = 0\ndirection = [1, 0, 0]\n"), "'forces[0].range'");
+  EXPECT_HAS(error_of(f + "anisotropy = 2\ndirection = [1, 0, 0]\n"), "'forces[0].anisotropy'");
+  EXPECT_HAS(error_of(f + "wall_guard = 1\ndirection = [1, 0, 0]\n"), "'forces[0].wall_guard'");
+  EXPECT_HAS(error_of(f + "direction = [0, 0, 1]\n"),
+             "'forces[0].direction': expected a direction with x or y nonzero");
+  EXPECT_HAS(error_of(f + "[[forces.walls]]\npoints = [0, 0, 1]\n"),
+             "key 'forces[0].walls[0].points': expected an even number of coordinates");
+  EXPECT_HAS(error_of(f + "[[forces.walls]]\npoints = [0, 0, 1, 1]\nclosd = true\n"),
+             "'forces[0].walls[0].closd': unknown key");
+  EXPECT_HAS(error_of(f + "[[forces.exits]]\npoints = [0, 0, 1, 1]\n"), "'forces[0].exits[0].name': required");
+  EXPECT_HAS(error_of(f + "[[forces.exits]]\nname = \"a b\"\npoints = [0, 0, 1, 1]\n"), "expected letters, digits");
+  EXPECT_HAS(error_of(f + exits + exits), "exit 'door' is named twice");
+  EXPECT_HAS(error_of(f + "[[forces.exits]]\nname = \"e\"\npoints = [0, 0, 1, 1, 2, 2]\n"),
+             "'forces[0].exits[0].points': expected 2 points");
+  EXPECT_HAS(error_of(f + "svg = \"missing.svg\"\n"), "'forces[0].svg': ");
+  EXPECT_HAS(error_of(f + "svg = \"missing.svg\"\n"), "cannot open the plan");
+  // A closed room holds its agents: no way to the exit.
+  EXPECT_HAS(error_of(crowd + f + walls + exits), "cannot reach any exit");
+  EXPECT_EQ(error_of(crowd + f + exits), "");
+  EXPECT_HAS(error_of("[particles]\nradius = 0.3\n[[bodies]]\nposition = [5, 0.05, 0]\n" + f + walls + exits),
+             "is inside a wall");
+  EXPECT_HAS(error_of(f + "field_resolution = 0.5\n" + exits + crowd), "field_resolution: 0.5 m is too coarse");
+  const std::string g = "[[generators]]\ntype = \"crowd\"\n";
+  EXPECT_HAS(error_of(g + "count = 3\n"), "'generators[0].region': missing required key");
+  EXPECT_HAS(error_of(g + "region = [0, 0, 10]\ncount = 3\n"),
+             "'generators[0].region': expected [xmin, ymin, xmax, ymax]");
+  EXPECT_HAS(error_of(g + "region = [0, 0, 10, 10]\n"), "expected exactly one of count and density");
+  EXPECT_HAS(error_of(g + "region = [0, 0, 10, 10]\ncount = 3\ndensity = 1\n"),
+             "expected exactly one of count and density");
+  EXPECT_HAS(error_of(g + "region = [0, 0, 10, 10]\ncount = 3\nradius_max = 0.2\n"),
+             "'generators[0].radius_max': expected at least radius_min");
+  EXPECT_HAS(error_of(g + "region = [0, 0, 10, 10]\ncount = 3\n"), "crowd places agents for a social_force kernel");
+  EXPECT_HAS(error_of(f + exits + g + "region = [0, 0, 10, 10]\ndensity = 4\n"),
+             "'generators[0].density': the agents would cover");
+}
+
 TEST(SceneErrors, EmFieldKeys) {
   const std::string f = "[[forces]]\ntype = \"em_field\"\n";
   EXPECT_HAS(error_of(f), "bad.toml:1:1: key 'forces[0].electric': missing required key");

@@ -372,6 +372,12 @@ int execute(const RunOptions& o, const SceneDesc& scene, System& sys_ref, const 
   if (final_checkpoint && !(ckpt_every > 0 && sys->step_index() % ckpt_every == 0 && sys->step_index() > 0)) save(*sys);
   if (o.profile) write_profile(*sys, dir, !o.quiet);
   write_counters(*sys, dir, !o.quiet);
+  const std::vector<std::string> extra = write_kernel_outputs(*sys, dir);
+  if (!extra.empty() && !o.quiet) {
+    std::string list;
+    for (const std::string& f : extra) list += (list.empty() ? "" : ", ") + f;
+    std::fprintf(stderr, "kernel outputs: %s\n", list.c_str());
+  }
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   if (sig != 0) {

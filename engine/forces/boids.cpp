@@ -84,7 +84,7 @@ void Boids::accumulate(const ForceState& s, double* a) const {
   });
 }
 
-bool Boids::constrain(ParticleStore& store, std::int64_t step) const {
+bool Boids::constrain(ParticleStore& store, std::int64_t step, double /*dt*/) const {
   const std::size_t st = store.stride();
   double* v = store.vec(Attr::Velocity);
   const std::uint64_t* ids = store.ids();

@@ -275,7 +275,7 @@ void System::collide() {
   }
   if (resolve_collisions(colliders_, store_) > 0) a_valid_ = false;
   for (const auto& k : kernels_)
-    if (k->constrain(store_, step_)) a_valid_ = false;
+    if (k->constrain(store_, step_, last_dt_)) a_valid_ = false;
   // Back into the periodic box after every step, so that diagnostics and
   // outputs see wrapped positions (the rebuild phase wraps again for stages).
   if (neighbors_) wrap_periodic();
@@ -286,7 +286,9 @@ void System::cull() {
   const std::size_t n = store_.size();
   const bool by_age = store_.has(Attr::Age) && store_.has(Attr::Lifetime);
   const bool by_bounds = desc_.cull.bounds_min && desc_.cull.bounds_max;
-  if (!by_age && !by_bounds) return;
+  bool by_kernel = false;
+  for (const auto& k : kernels_) by_kernel = by_kernel || k->culls();
+  if (!by_age && !by_bounds && !by_kernel) return;
   std::vector<std::uint8_t> keep(n, 1);
   const std::size_t st = store_.stride();
   double* age = by_age ? store_.scalar(Attr::Age) : nullptr;
@@ -306,6 +308,13 @@ void System::cull() {
           if (!(x[c * st + i] >= lo[c] && x[c * st + i] <= hi[c])) keep[i] = 0;
     }
   });
+  if (by_kernel)
+    for (std::size_t k = 0; k < kernels_.size(); ++k)
+      if (kernels_[k]->culls()) {
+        ForceState fs = state_for(k, store_.vec(Attr::Position), store_.vec(Attr::Velocity), time());
+        fs.potential = nullptr;
+        kernels_[k]->cull(fs, keep);
+      }
   std::vector<std::uint32_t> old_index;
   old_index.reserve(n);
   for (std::uint32_t i = 0; i < n; ++i)

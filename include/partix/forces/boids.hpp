@@ -45,7 +45,7 @@ class Boids final : public ForceKernel {
   std::string describe() const override;
   KernelNeeds needs() const override;
   void accumulate(const ForceState& s, double* a) const override;
-  bool constrain(ParticleStore& store, std::int64_t step) const override;
+  bool constrain(ParticleStore& store, std::int64_t step, double dt) const override;
   void measures(const ForceState& s, std::vector<std::pair<std::string, double>>& out) const override;
   const BoidsDesc& desc() const { return d_; }
   PeriodicBox box() const;

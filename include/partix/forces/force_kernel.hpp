@@ -9,6 +9,7 @@
 /// results do not depend on the thread count. accumulate() is const and a
 /// kernel keeps no state that it depends on: the system owns every spatial
 /// structure and cache and hands them over in ForceState.
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -121,6 +122,27 @@ struct FrequencyHint {
   bool bounds_stability = true;
 };
 
+/// What a kernel leaves in the run folder when a run ends: tables (the CLI
+/// writes `<name>.csv`) and maps of a quantity on a grid in the xy plane
+/// (`<name>.csv` and a heat map `<name>.png` with `lines` drawn over it).
+struct KernelTable {
+  std::string name;
+  std::vector<std::string> columns;
+  std::vector<std::vector<std::string>> rows;
+};
+struct KernelMap {
+  std::string name, unit;
+  double x0 = 0.0, y0 = 0.0, cell = 1.0;  ///< the lower-left corner and the cell size
+  std::size_t nx = 0, ny = 0;
+  std::vector<double> values;                ///< nx * ny, row by row from y0 up
+  double scale_max = 0.0;                    ///< the heat map's top colour (0: the largest value)
+  std::vector<std::array<double, 4>> lines;  ///< segments (x0, y0, x1, y1) drawn over the map (walls)
+};
+struct KernelOutputs {
+  std::vector<KernelTable> tables;
+  std::vector<KernelMap> maps;
+};
+
 class ForceKernel {
  public:
   virtual ~ForceKernel() = default;
@@ -154,8 +176,8 @@ class ForceKernel {
   virtual void on_reindex(std::span<const std::uint32_t> /*old_index*/, std::size_t /*old_size*/) {}
   /// Velocity constraints applied after each step, in the collide phase
   /// (boids keep their speeds within bounds and add heading noise here).
-  /// Returns whether it changed the state.
-  virtual bool constrain(ParticleStore& /*store*/, std::int64_t /*step*/) const { return false; }
+  /// dt is the step just taken. Returns whether it changed the state.
+  virtual bool constrain(ParticleStore& /*store*/, std::int64_t /*step*/, double /*dt*/) const { return false; }
   /// Position-based dynamics: true for a kernel whose constraints act on
   /// positions after each step (PBF), in the collide phase before the
   /// colliders. project() moves the store's predicted positions x* to x
@@ -164,6 +186,12 @@ class ForceKernel {
   /// usually adds no acceleration of its own.
   virtual bool projects() const { return false; }
   virtual void project(const ProjectionState& /*s*/) const {}
+  /// Particles the kernel takes out after each committed step, in the cull
+  /// phase (a crowd's agents that reached an exit): cull() clears keep[i]
+  /// for each (s is the new state, s.t its time) and may record them.
+  /// Returns whether it cleared any. Only called when culls() is true.
+  virtual bool culls() const { return false; }
+  virtual bool cull(const ForceState& /*s*/, std::span<std::uint8_t> /*keep*/) { return false; }
   /// A velocity-dependent magnetic part a = (q/m) v x B, which the Boris
   /// pusher rotates exactly: such a kernel adds its gyro vectors
   /// Omega_i = q_i B(x_i) / m_i (3*stride block, rad/time) to omega, and
@@ -188,6 +216,9 @@ class ForceKernel {
   /// The unsoftened Newtonian gravity this kernel computes, for the
   /// Wisdom-Holman map (Derivatives::kepler_part); none by default.
   virtual KeplerPart kepler_part() const { return {}; }
+  /// Tables and maps for the run folder (a crowd's exit times and density
+  /// map), filled from what the kernel gathered over the run.
+  virtual void outputs(KernelOutputs& /*out*/) const {}
   /// Extra named diagnostics of the state (columns of diagnostics.csv).
   virtual void measures(const ForceState& /*s*/, std::vector<std::pair<std::string, double>>& /*out*/) const {}
 };
