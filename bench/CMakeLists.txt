@@ -1,6 +1,6 @@
 find_package(benchmark REQUIRED)
 
-set(PARTIX_BENCHMARKS bench_integrators bench_neighbors bench_store bench_gravity bench_work_precision bench_energy_drift bench_boids bench_coulomb bench_granular bench_outputs bench_fluid)
+set(PARTIX_BENCHMARKS bench_integrators bench_neighbors bench_store bench_gravity bench_work_precision bench_energy_drift bench_boids bench_coulomb bench_granular bench_outputs bench_fluid bench_crowd)
 foreach(name IN LISTS PARTIX_BENCHMARKS)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE partix_scene benchmark::benchmark partix_flags)

@@ -245,7 +245,8 @@ TEST(Crowds, BottleneckFlowGrowsLinearlyWithWidth) {
   // from the 20th to the 80th percentile of exit times, while the crowd
   // in front of the corridor is dense.
   const std::int64_t agents = kReduced ? 60 : 150;
-  const std::vector<double> widths{0.8, 1.2, 1.6, 2.0, 2.4};
+  const std::vector<double> widths =
+      kReduced ? std::vector<double>{0.8, 1.6, 2.4} : std::vector<double>{0.8, 1.2, 1.6, 2.0, 2.4};
   std::vector<double> flows;
   for (double w : widths) {
     auto sys = build_system(bottleneck(w, agents));
@@ -283,7 +284,7 @@ TEST(Crowds, FasterIsSlower) {
   const std::int64_t agents = kReduced ? 100 : 200;
   const std::size_t half = static_cast<std::size_t>(agents / 2);
   double calm = 0.0, panic = 0.0;
-  for (std::uint64_t seed : {1u, 2u}) {
+  for (std::uint64_t seed : kReduced ? std::vector<std::uint64_t>{1} : std::vector<std::uint64_t>{1, 2}) {
     for (double v0 : {1.5, 5.0}) {
       auto sys = build_system(evacuation(15.0, 1.0, agents, v0, 0.0, seed));
       const std::vector<double> t = exit_times(*sys, half, 300.0);
@@ -311,6 +312,100 @@ TEST(Crowds, SameBitsWithOneTwoAndThreeThreads) {
     }
     EXPECT_EQ(h, first) << threads << " threads";
     EXPECT_EQ(social(*sys).exit_records().size(), out);
+  }
+}
+
+TEST(Crowds, OpposingStreamsFormLanes) {
+  // scenes/corridor.toml: 40 + 40 agents walking east and west in a
+  // periodic corridor 40 m x 4 m sort themselves into lanes (Helbing &
+  // Molnar 1995): the lane order parameter (README) rises from the random
+  // mix's value.
+  SceneDesc s = load_scene(std::string(PARTIX_SCENES) + "/corridor.toml");
+  auto sys = build_system(s);
+  const double t_end = kReduced ? 60.0 : 120.0;
+  double early = 0.0, late = 0.0, speed = 0.0;
+  int n_early = 0, n_late = 0;
+  for (int k = 0; sys->time() < t_end - 1e-9; ++k) {
+    sys->step();
+    if (k % 100 != 0) continue;
+    const Diagnostics d = sys->diagnostics();
+    if (sys->time() < 5.0) early += extra(d, "lane_order"), ++n_early;
+    if (sys->time() > t_end - 30.0) late += extra(d, "lane_order"), speed += extra(d, "mean_speed"), ++n_late;
+  }
+  early /= n_early;
+  late /= n_late;
+  speed /= n_late;
+  std::printf("lanes: order %.2f in the first 5 s, %.2f in the last 30 s (mean speed %.2f m/s)\n", early, late, speed);
+  EXPECT_GT(late, early + 0.2);
+  EXPECT_GT(late, 0.6);
+  EXPECT_GT(speed, 0.7) << "the streams flow, they do not jam";
+}
+
+// A periodic corridor 30 m x 4 m at density rho, everyone walking east
+// (v0 = 1.34 +- 0.26 m/s, radii 0.2-0.25 m): the mean velocity along the
+// corridor over 20-40 s, and the agents' mean desired speed.
+std::pair<double, double> corridor_speed(double rho, double anisotropy) {
+  SceneDesc s;
+  s.system.dt = 0.005;
+  s.system.integrator = "semi-implicit-euler";
+  const double L = kReduced ? 15.0 : 30.0;
+  s.generators.push_back(CrowdDesc{.region = {0.25, 0.25, L - 0.25, 3.75},
+                                   .count = std::lround(rho * (L - 0.5) * 3.5),
+                                   .radius_min = 0.2,
+                                   .radius_max = 0.25,
+                                   .speed_sd = 0.26,
+                                   .direction = Vec3{1, 0, 0}});
+  SocialForceDesc d;
+  d.direction = Vec3{1, 0, 0};
+  d.anisotropy = anisotropy;
+  d.periodic.lo = {0, -1, -1};
+  d.periodic.hi = {L, 5, 1};
+  d.periodic.wrap = {true, false, false};
+  d.plan.add_polyline({-5, 0, L + 5, 0}, false);
+  d.plan.add_polyline({-5, 4, L + 5, 4}, false);
+  s.forces.push_back(d);
+  auto sys = build_system(s);
+  const ParticleStore& st = sys->store();
+  const std::size_t n = st.size();
+  double v0 = 0.0;
+  for (std::size_t i = 0; i < n; ++i) v0 += st.scalar(desired_speed_attribute())[i] / static_cast<double>(n);
+  double vx = 0.0;
+  int rows = 0;
+  const int steps = kReduced ? 4000 : 8000;
+  for (int k = 1; k <= steps; ++k) {
+    sys->step();
+    if (k > steps / 2 && k % 100 == 0) {
+      for (std::size_t i = 0; i < n; ++i) vx += st.vec(Attr::Velocity)[i] / static_cast<double>(n);
+      ++rows;
+    }
+  }
+  return {vx / rows, v0};
+}
+
+TEST(Crowds, IsotropicForcesConserveTheMeanSpeedOfAPeriodicStream) {
+  // Pair forces (exponential, body, friction) are equal and opposite and
+  // the walls push across the corridor: the sum of m (v0 e - v) / tau over
+  // the agents relaxes to zero, so the mean speed is the mean desired speed
+  // at any density (not a fundamental diagram: anisotropy makes one).
+  for (double rho : {0.5, 2.0}) {
+    const auto [v, v0] = corridor_speed(rho, 1.0);
+    std::printf("isotropic stream at %.1f /m^2: mean velocity %.4f m/s, mean desired speed %.4f m/s\n", rho, v, v0);
+    EXPECT_NEAR(v, v0, 1e-3 * v0);
+  }
+}
+
+TEST(Crowds, SpeedFallsWithDensityAsInTheFundamentalDiagram) {
+  // With anisotropy lambda = 0.1 (Johansson, Helbing & Shukla 2007 fit
+  // about that) those ahead push harder than those behind, and the steady
+  // speed falls with density; against Weidmann's (1993)
+  // v = 1.34 [1 - exp(-1.913 (1/rho - 1/5.4))].
+  double previous = INFINITY;
+  for (double rho : {0.5, 1.0, 1.5, 2.0, 2.5}) {
+    const double v = corridor_speed(rho, 0.1).first;
+    const double weidmann = 1.34 * (1.0 - std::exp(-1.913 * (1.0 / rho - 1.0 / 5.4)));
+    std::printf("fundamental diagram: %.1f /m^2: %.2f m/s (Weidmann %.2f m/s)\n", rho, v, weidmann);
+    EXPECT_LT(v, previous) << rho << " per m^2";
+    previous = v;
   }
 }
 

@@ -59,12 +59,12 @@ TEST(IntegratorSceneErrors, ClothKeys) {
   EXPECT_HAS(error_of(head + "bend_stiffness = -1\n"), "'generators[0].bend_stiffness': expected a number >= 0");
   EXPECT_HAS(error_of(head + "pin_corners = \"yes\"\n"), "expected true or false");
   EXPECT_HAS(error_of(head + "pin_edge = true\n"), "'generators[0].pin_edge': unknown key");
-  EXPECT_HAS(
-      error_of("[[generators]]\ntype = \"sheet\"\n"),
-      "expected one of \"cloth\", \"crowd\", \"disk_galaxy\", \"file\", \"fluid_block\", \"galaxy_pair\", \"grain_lattice\", "
-      "\"orbit\", "
-      "\"plummer\", "
-      "\"rope\"");
+  EXPECT_HAS(error_of("[[generators]]\ntype = \"sheet\"\n"),
+             "expected one of \"cloth\", \"crowd\", \"disk_galaxy\", \"file\", \"fluid_block\", \"galaxy_pair\", "
+             "\"grain_lattice\", "
+             "\"orbit\", "
+             "\"plummer\", "
+             "\"rope\"");
   // Springs after a cloth index the cloth's particles: 4 of a 2x2 cloth.
   EXPECT_HAS(error_of(head + "count = 2\n[[forces]]\ntype = \"springs\"\nstiffness = 1\npairs = [[0, 4]]\n"),
              "of the 4 the scene places");

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <stdexcept>
 #include <string>
 
@@ -25,7 +26,25 @@ Attr desired_speed_attribute() {
   return a;
 }
 
-SocialForce::SocialForce(const SocialForceDesc& d, double max_radius, const std::vector<double>& bounds)
+Attr exit_target_attribute() {
+  static const Attr a = [] {
+    if (auto found = find_attribute("exit_target")) return *found;
+    return register_attribute(
+        {.name = "exit_target", .components = 1, .type = AttrType::U8, .columns = {"exit_target"}});
+  }();
+  return a;
+}
+
+Attr desired_direction_attribute() {
+  static const Attr a = [] {
+    if (auto found = find_attribute("desired_direction")) return *found;
+    return register_attribute({.name = "desired_direction", .components = 3, .columns = {"ex", "ey", "ez"}});
+  }();
+  return a;
+}
+
+SocialForce::SocialForce(const SocialForceDesc& d, double max_radius, const std::vector<double>& bounds,
+                         const std::vector<int>& targets)
     : d_(d), max_radius_(max_radius) {
   if (!(max_radius_ > 0.0)) throw std::invalid_argument("social_force: agents need a radius > 0");
   if (!(d.relaxation_time > 0.0)) throw std::invalid_argument("social_force: relaxation_time must be > 0");
@@ -40,6 +59,15 @@ SocialForce::SocialForce(const SocialForceDesc& d, double max_radius, const std:
                 : bounds;
   }
   if (!d_.plan.exits.empty()) field_ = FloorField(walls_, d_.plan.exits, b, d_.field);
+  exit_fields_.resize(d_.plan.exits.size());
+  for (int k : targets) {
+    if (k < 0 || static_cast<std::size_t>(k) >= d_.plan.exits.size())
+      throw std::invalid_argument("social_force: a target names exit " + std::to_string(k) + " of " +
+                                  std::to_string(d_.plan.exits.size()));
+    if (exit_fields_[static_cast<std::size_t>(k)].empty())
+      exit_fields_[static_cast<std::size_t>(k)] =
+          FloorField(walls_, {d_.plan.exits[static_cast<std::size_t>(k)]}, b, d_.field);
+  }
   if (d_.density_cell > 0.0 && (planned || bounds.size() == 4)) {
     const double c = d_.density_cell;
     map_x0_ = b[0] - c;
@@ -68,6 +96,7 @@ KernelNeeds SocialForce::needs() const {
   n.attributes = d_.attributes();
   n.spatial = Spatial::Grid;
   n.neighbors.radius = interaction_radius();
+  n.neighbors.box = d_.periodic;
   return n;
 }
 
@@ -96,7 +125,30 @@ void SocialForce::walking_direction(double x, double y, double& ex, double& ey) 
   ey = dir_y_;
 }
 
-void SocialForce::accumulate(const ForceState& s, double* a) const {
+void SocialForce::agent_direction(const ParticleStore& store, std::size_t i, double x, double y, double& ex,
+                                  double& ey) const {
+  if (store.has(desired_direction_attribute())) {
+    const double* e = store.vec(desired_direction_attribute());
+    const std::size_t st = store.stride();
+    if (e[i] != 0.0 || e[st + i] != 0.0) {
+      ex = e[i];
+      ey = e[st + i];
+      return;
+    }
+  }
+  if (store.has(exit_target_attribute())) {
+    const std::uint8_t t = store.flags(exit_target_attribute())[i];
+    if (t > 0 && t <= exit_fields_.size() && !exit_fields_[t - 1u].empty()) {
+      exit_fields_[t - 1u].direction(x, y, ex, ey);
+      return;
+    }
+  }
+  walking_direction(x, y, ex, ey);
+}
+
+void SocialForce::accumulate(const ForceState& s, double* a) const { accumulate_part(s, a, true, true); }
+
+void SocialForce::accumulate_part(const ForceState& s, double* a, bool agents, bool walls) const {
   const std::size_t n = s.n(), st = s.stride();
   if (n == 0) return;
   const ParticleStore& store = s.store;
@@ -109,6 +161,7 @@ void SocialForce::accumulate(const ForceState& s, double* a) const {
   const double A = d_.strength, inv_B = 1.0 / d_.range, k = d_.body, kappa = d_.friction;
   const double Aw = d_.wall_strength, inv_Bw = 1.0 / d_.wall_range, lambda = d_.anisotropy;
   const double inv_tau = 1.0 / d_.relaxation_time, reach = interaction_radius(), cutoff = d_.cutoff;
+  const double inv_step = d_.limit_friction && d_.step > 0.0 ? 1.0 / d_.step : INFINITY;
   const PointsView p = s.points();
   parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
@@ -116,11 +169,15 @@ void SocialForce::accumulate(const ForceState& s, double* a) const {
       const double xi = x[i], yi = x[st + i], vxi = v[i], vyi = v[st + i], ri = radius[i];
       const double mi = mass ? mass[i] : store.uniform_mass();
       double ex = 0.0, ey = 0.0;
-      walking_direction(xi, yi, ex, ey);
+      agent_direction(store, i, xi, yi, ex, ey);
       const double v0 = speed[i] > 0.0 ? speed[i] : d_.desired_speed;
       // Forces per unit mass from here on, divided once at the end.
-      double fx = mi * (v0 * ex - vxi) * inv_tau, fy = mi * (v0 * ey - vyi) * inv_tau;
-      if (s.neighbors)
+      double fx = 0.0, fy = 0.0;
+      if (agents) {
+        fx = mi * (v0 * ex - vxi) * inv_tau;
+        fy = mi * (v0 * ey - vyi) * inv_tau;
+      }
+      if (agents && s.neighbors)
         s.neighbors->for_each(p, i, reach, [&](std::size_t j, double dx, double dy, double, double) {
           const double d2 = dx * dx + dy * dy;
           if (!(d2 > 0.0)) return;  // coincident: no direction (the body force parts them once apart)
@@ -134,8 +191,10 @@ void SocialForce::accumulate(const ForceState& s, double* a) const {
             fn += k * gap;
             const double tx = -ny, ty = nx;
             const double dvt = (v[j] - vxi) * tx + (v[st + j] - vyi) * ty;
-            fx += kappa * gap * dvt * tx;
-            fy += kappa * gap * dvt * ty;
+            const double mj = mass ? mass[j] : store.uniform_mass();
+            const double c = std::min(kappa * gap, mi * mj / (mi + mj) * inv_step);
+            fx += c * dvt * tx;
+            fy += c * dvt * ty;
           }
           fx += fn * nx;
           fy += fn * ny;
@@ -144,26 +203,28 @@ void SocialForce::accumulate(const ForceState& s, double* a) const {
       // where two walls meet) is the nearest point of both; it pushes once.
       double seen_x[8], seen_y[8];
       int seen = 0;
-      walls_.for_each_near(xi, yi, ri + cutoff, [&](std::size_t, const Nearest& q) {
-        for (int q_seen = 0; q_seen < seen; ++q_seen)
-          if (q.px == seen_x[q_seen] && q.py == seen_y[q_seen]) return;
-        if (seen < 8) {
-          seen_x[seen] = q.px;
-          seen_y[seen++] = q.py;
-        }
-        const double d = std::sqrt(q.d2);
-        if (!(d > 0.0)) return;
-        const double nx = (xi - q.px) / d, ny = (yi - q.py) / d, gap = ri - d;
-        double fn = Aw * std::exp(gap * inv_Bw);
-        if (gap > 0.0) {
-          fn += k * gap;
-          const double tx = -ny, ty = nx, vt = vxi * tx + vyi * ty;
-          fx -= kappa * gap * vt * tx;
-          fy -= kappa * gap * vt * ty;
-        }
-        fx += fn * nx;
-        fy += fn * ny;
-      });
+      if (walls)
+        walls_.for_each_near(xi, yi, ri + cutoff, [&](std::size_t, const Nearest& q) {
+          for (int q_seen = 0; q_seen < seen; ++q_seen)
+            if (q.px == seen_x[q_seen] && q.py == seen_y[q_seen]) return;
+          if (seen < 8) {
+            seen_x[seen] = q.px;
+            seen_y[seen++] = q.py;
+          }
+          const double d = std::sqrt(q.d2);
+          if (!(d > 0.0)) return;
+          const double nx = (xi - q.px) / d, ny = (yi - q.py) / d, gap = ri - d;
+          double fn = Aw * std::exp(gap * inv_Bw);
+          if (gap > 0.0) {
+            fn += k * gap;
+            const double tx = -ny, ty = nx, vt = vxi * tx + vyi * ty;
+            const double c = std::min(kappa * gap, mi * inv_step);
+            fx -= c * vt * tx;
+            fy -= c * vt * ty;
+          }
+          fx += fn * nx;
+          fy += fn * ny;
+        });
       a[i] += fx / mi;
       a[st + i] += fy / mi;
     }
@@ -326,10 +387,17 @@ void SocialForce::outputs(KernelOutputs& out) const {
   KernelMap peak = mean;
   peak.name = "density_max";
   peak.values = map_max_;
-  // One colour scale for both: twice the bottleneck threshold at the top.
-  mean.scale_max = peak.scale_max = 2.0 * d_.density_threshold;
+  // The maximum's top colour is twice the bottleneck threshold; the mean
+  // and the time above the threshold (where the bottlenecks show) are
+  // scaled to their own largest values.
+  peak.scale_max = 2.0 * d_.density_threshold;
+  KernelMap above = mean;
+  above.name = "bottleneck_time";
+  above.unit = "s";
+  above.values = map_above_;
   out.maps.push_back(std::move(mean));
   out.maps.push_back(std::move(peak));
+  out.maps.push_back(std::move(above));
   KernelTable b{"bottlenecks", {"x", "y", "time_above_threshold", "max_density", "mean_density"}, {}};
   std::vector<std::size_t> hot;
   for (std::size_t c = 0; c < map_above_.size(); ++c)
@@ -457,6 +525,25 @@ void SocialForce::measures(const ForceState& s, std::vector<std::pair<std::strin
     out.emplace_back("max_density", most / (d_.density_cell * d_.density_cell));
   }
   out.emplace_back("wall_guard_pushes", static_cast<double>(guard_pushes_.load()));
+  if (s.store.has(desired_direction_attribute()) && n > 0) {
+    const double* e = s.store.vec(desired_direction_attribute());
+    std::map<std::pair<std::int64_t, std::int64_t>, std::pair<int, int>> cells;  // (cell) -> (toward +x, all)
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto key = std::make_pair(static_cast<std::int64_t>(std::floor(s.x[i] / 5.0)),
+                                      static_cast<std::int64_t>(std::floor(s.x[st + i] / 0.5)));
+      auto& c = cells[key];
+      c.first += e[i] > 0.0 ? 1 : 0;
+      c.second += 1;
+    }
+    double num = 0.0, den = 0.0;
+    for (const auto& [key, c] : cells) {
+      if (c.second < 2) continue;
+      const double f = static_cast<double>(c.first) / c.second;
+      num += c.second * (2.0 * f - 1.0) * (2.0 * f - 1.0);
+      den += c.second;
+    }
+    out.emplace_back("lane_order", den > 0.0 ? num / den : 0.0);
+  }
 }
 
 }  // namespace partix

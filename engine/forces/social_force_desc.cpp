@@ -74,7 +74,14 @@ std::unique_ptr<ForceKernel> SocialForceDesc::build(BuildContext& c) const {
   for (const GeneratorDesc& g : c.scene.generators)
     if (const CrowdDesc* cd = g.get_if<CrowdDesc>()) grow(cd->region[0], cd->region[1], cd->region[2], cd->region[3]);
   if (!std::isfinite(where_agents[0])) where_agents.clear();
-  auto kernel = std::make_unique<SocialForce>(*this, r_max, where_agents);
+  std::vector<int> targets;
+  for (const GeneratorDesc& g : c.scene.generators)
+    if (const CrowdDesc* cd = g.get_if<CrowdDesc>(); cd && !cd->exit.empty())
+      for (std::size_t k = 0; k < plan.exits.size(); ++k)
+        if (plan.exits[k].name == cd->exit) targets.push_back(static_cast<int>(k));
+  SocialForceDesc d = *this;
+  if (!(d.step > 0.0)) d.step = c.scene.system.dt;
+  auto kernel = std::make_unique<SocialForce>(d, r_max, where_agents, targets);
   for (std::size_t i = 0; i < n; ++i) {
     const double x = store.vec(Attr::Position)[i], y = store.vec(Attr::Position)[st + i];
     const double r = store.scalar(Attr::Radius)[i];
@@ -82,7 +89,9 @@ std::unique_ptr<ForceKernel> SocialForceDesc::build(BuildContext& c) const {
       throw SceneError("social_force: " + where(store.ids()[i], x, y) +
                        " is inside a wall (its centre is less than half its radius from one); expected agents "
                        "placed on the floor");
-    if (!kernel->field().empty() && !std::isfinite(kernel->field().cost(x, y)))
+    const std::uint8_t target = store.has(exit_target_attribute()) ? store.flags(exit_target_attribute())[i] : 0;
+    const FloorField& own = target > 0 ? kernel->exit_field(target - 1u) : kernel->field();
+    if (!own.empty() && !std::isfinite(own.cost(x, y)))
       throw SceneError("social_force: " + where(store.ids()[i], x, y) +
                        " cannot reach any exit: walls enclose it (or it is off the plan); expected a door from "
                        "every room that holds agents");

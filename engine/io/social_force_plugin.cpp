@@ -50,6 +50,8 @@ PARTIX_PLUGIN(kernel_social_force) {
                      {"anisotropy", "1", "", "lambda in [0, 1]: weight of what is behind (1: isotropic)"},
                      {"cutoff", "0.6", "m", "clearance between discs beyond which repulsion is dropped, >= 0"},
                      {"wall_guard", "0.5", "radius", "centres are kept this fraction of the radius off walls, [0, 1)"},
+                     {"limit_friction", "true", "",
+                      "cap friction's damping at the reduced mass / dt (stable in a jam)"},
                      {"direction", "unset", "", "walking direction [x, y, z] when the plan has no exits"},
                      {"walls", "none", "", "array of tables: points = [x0, y0, x1, y1, ...] (m), closed = false"},
                      {"exits", "none", "", "array of tables: name, points = [x0, y0, x1, y1] (m)"},
@@ -58,7 +60,13 @@ PARTIX_PLUGIN(kernel_social_force) {
                      {"field_resolution", "0.1", "m", "cell size of the floor field, > 0"},
                      {"field_wall_distance", "0.5", "m", "distance over which walls slow the floor field, >= 0"},
                      {"field_wall_penalty", "2", "", "extra cost per metre of the floor field at a wall, >= 0"},
-                     {"field_margin", "2", "m", "floor around the plan's bounds the field covers, >= 0"}}},
+                     {"field_margin", "2", "m", "floor around the plan's bounds the field covers, >= 0"},
+                     {"density_cell", "1", "m", "side of the density map's cells, >= 0 (0: no map)"},
+                     {"density_threshold", "4", "1/m^2", "a cell this dense is a bottleneck, > 0"},
+                     {"flow_interval", "1", "s", "bins of exit_flow.csv, > 0"},
+                     {"periodic", "\"\"", "", "periodic axes, \"x\", \"y\" or \"xy\", with box_min and box_max"},
+                     {"box_min", "", "m", "periodic box: lower corner [x, y, z]"},
+                     {"box_max", "", "m", "periodic box: upper corner [x, y, z]"}}},
        .read = [](Keys& r, const SceneDesc&) -> ForceDesc {
          SocialForceDesc d;
          d.strength = r.number("strength", d.strength, kNonNegative);
@@ -72,6 +80,7 @@ PARTIX_PLUGIN(kernel_social_force) {
          d.anisotropy = r.number("anisotropy", d.anisotropy, Range{0.0, 1.0, false, false});
          d.cutoff = r.number("cutoff", d.cutoff, kNonNegative);
          d.wall_guard = r.number("wall_guard", d.wall_guard, Range{0.0, 1.0, false, true});
+         d.limit_friction = r.boolean("limit_friction", d.limit_friction);
          if (auto dir = r.maybe_vec3("direction")) {
            if (!(std::hypot(dir->x, dir->y) > 0.0)) r.fail("direction", "expected a direction with x or y nonzero");
            d.direction = *dir;
@@ -80,6 +89,18 @@ PARTIX_PLUGIN(kernel_social_force) {
          d.field.wall_distance = r.number("field_wall_distance", d.field.wall_distance, kNonNegative);
          d.field.wall_penalty = r.number("field_wall_penalty", d.field.wall_penalty, kNonNegative);
          d.field.margin = r.number("field_margin", d.field.margin, kNonNegative);
+         d.density_cell = r.number("density_cell", d.density_cell, kNonNegative);
+         d.density_threshold = r.number("density_threshold", d.density_threshold, kPositive);
+         d.flow_interval = r.number("flow_interval", d.flow_interval, kPositive);
+         const std::string axes = r.string("periodic", "");
+         if (axes != "" && axes != "x" && axes != "y" && axes != "xy")
+           r.fail("periodic", "expected \"x\", \"y\" or \"xy\" (agents walk in the plane), not \"" + axes + "\"");
+         if (!axes.empty()) {
+           d.periodic.lo = r.require_vec3("box_min");
+           d.periodic.hi = r.require_vec3("box_max");
+           r.require_ordered("box_max", d.periodic.lo, d.periodic.hi, 2);
+           for (char ch : axes) d.periodic.wrap[static_cast<std::size_t>(ch - 'x')] = true;
+         }
          const double scale = r.number("svg_scale", 1.0, kPositive);
          if (auto svg = r.maybe_string("svg")) {
            try {

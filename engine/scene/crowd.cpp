@@ -30,12 +30,28 @@ std::size_t CrowdDesc::particles() const {
   return static_cast<std::size_t>(std::llround(density * (region[2] - region[0]) * (region[3] - region[1])));
 }
 
-AttrSet CrowdDesc::attributes() const { return {Attr::Radius, Attr::Mass, desired_speed_attribute()}; }
+AttrSet CrowdDesc::attributes() const {
+  AttrSet a{Attr::Radius, Attr::Mass, desired_speed_attribute()};
+  if (!exit.empty()) a.insert(exit_target_attribute());
+  if (direction) a.insert(desired_direction_attribute());
+  return a;
+}
 
 void CrowdDesc::masses(const SceneDesc&, std::vector<double>& out) const { out.push_back(mass); }
 
 void CrowdDesc::check(const SceneDesc& s, Keys& k) const {
-  if (!plan_of(s)) k.fail("type", "crowd places agents for a social_force kernel; the scene has none");
+  const SocialForceDesc* sf = plan_of(s);
+  if (!sf) k.fail("type", "crowd places agents for a social_force kernel; the scene has none");
+  if (!exit.empty()) {
+    std::string names;
+    bool found = false;
+    for (const Exit& e : sf->plan.exits) {
+      found = found || e.name == exit;
+      names += (names.empty() ? "\"" : ", \"") + e.name + "\"";
+    }
+    if (!found)
+      k.fail("exit", "the plan has no exit '" + exit + "'; expected one of " + (names.empty() ? "(none)" : names));
+  }
   // Discs packed at random jam near 0.55 of the area (random sequential
   // adsorption); beyond that the placement could not finish.
   const double r = 0.5 * (radius_min + radius_max);
@@ -53,6 +69,16 @@ void CrowdDesc::place(PlaceContext& c) const {
   const WallIndex walls(sf->plan.walls, std::max(radius_max, 0.5));
   const std::size_t n = particles();
   const Attr speed_attr = desired_speed_attribute();
+  std::uint8_t target = 0;
+  for (std::size_t k = 0; k < sf->plan.exits.size() && !exit.empty(); ++k)
+    if (sf->plan.exits[k].name == exit) target = static_cast<std::uint8_t>(k + 1);
+  if (!exit.empty() && target == 0) throw SceneError("crowd: the plan has no exit '" + exit + "'");
+  double heading_x = 0.0, heading_y = 0.0;
+  if (direction) {
+    const double len = std::hypot(direction->x, direction->y);
+    heading_x = direction->x / len;
+    heading_y = direction->y / len;
+  }
   Rng rng(c.seed, c.stream, 0);
   // Agents already placed, hashed by cells of one diameter.
   const double cell = 2.0 * radius_max;
@@ -66,6 +92,21 @@ void CrowdDesc::place(PlaceContext& c) const {
   px.reserve(n);
   py.reserve(n);
   pr.reserve(n);
+  // Agents placed before (other crowds, bodies) are in the way too.
+  {
+    const ParticleStore& st = c.store;
+    const double* x = st.vec(Attr::Position);
+    const double* rad = st.has(Attr::Radius) ? st.scalar(Attr::Radius) : nullptr;
+    for (std::size_t i = 0; i < st.size(); ++i) {
+      const double r = rad ? rad[i] : c.uniform_radius;
+      const double xi = x[i], yi = x[st.stride() + i];
+      if (xi < region[0] - cell || xi > region[2] + cell || yi < region[1] - cell || yi > region[3] + cell) continue;
+      bins[key(xi, yi)].push_back(px.size());
+      px.push_back(xi);
+      py.push_back(yi);
+      pr.push_back(std::min(r, radius_max));
+    }
+  }
   for (std::size_t a = 0; a < n; ++a) {
     const double r = rng.uniform(radius_min, radius_max);
     double v0 = speed;
@@ -99,6 +140,11 @@ void CrowdDesc::place(PlaceContext& c) const {
       pr.push_back(r);
       const std::size_t idx = c.place({x, y, 0.0}, {}, mass, r);
       c.store.scalar(speed_attr)[idx] = v0;
+      if (target > 0) c.store.flags(exit_target_attribute())[idx] = target;
+      if (direction) {
+        c.store.component(desired_direction_attribute(), 0)[idx] = heading_x;
+        c.store.component(desired_direction_attribute(), 1)[idx] = heading_y;
+      }
       placed = true;
     }
     if (!placed)
@@ -122,7 +168,9 @@ PARTIX_PLUGIN(generator_crowd) {
                         {"radius_max", "0.35", "m", "largest radius, >= radius_min"},
                         {"speed", "1.34", "m/s", "mean desired speed, > 0"},
                         {"speed_sd", "0", "m/s", "standard deviation of the desired speed, >= 0"},
-                        {"mass", "80", "kg", "mass of each agent, > 0"}}},
+                        {"mass", "80", "kg", "mass of each agent, > 0"},
+                        {"exit", "the nearest", "", "name of the exit these agents walk to"},
+                        {"direction", "unset", "", "[x, y, z]: their own fixed walking direction instead"}}},
        .read = [](Keys& r, const SceneDesc&) -> GeneratorDesc {
          CrowdDesc d;
          const std::optional<std::vector<double>> reg = r.maybe_numbers("region");
@@ -145,6 +193,12 @@ PARTIX_PLUGIN(generator_crowd) {
          d.speed = r.number("speed", d.speed, kPositive);
          d.speed_sd = r.number("speed_sd", d.speed_sd, kNonNegative);
          d.mass = r.number("mass", d.mass, kPositive);
+         d.exit = r.string("exit", "");
+         if (auto dir = r.maybe_vec3("direction")) {
+           if (!(std::hypot(dir->x, dir->y) > 0.0)) r.fail("direction", "expected a direction with x or y nonzero");
+           d.direction = *dir;
+         }
+         if (!d.exit.empty() && d.direction) r.fail("direction", "expected an exit or a direction, not both");
          if (d.particles() == 0) r.fail("density", "the region holds no agent at this density");
          return d;
        }});

@@ -37,6 +37,13 @@ namespace partix {
 /// The per-agent desired speed v0 (m/s), a registered attribute
 /// ("desired_speed"); 0 means the kernel's desired_speed.
 Attr desired_speed_attribute();
+/// The exit an agent walks to ("exit_target", 1 byte): 0 the nearest, k + 1
+/// the plan's exit k. Allocated when a crowd names an exit.
+Attr exit_target_attribute();
+/// A fixed walking direction per agent ("desired_direction", 3 doubles;
+/// zero: none), which overrides the floor field: the two streams of a
+/// corridor. Allocated when a crowd gives a direction.
+Attr desired_direction_attribute();
 
 struct SocialForceDesc {
   static constexpr std::string_view kType = "social_force";
@@ -55,6 +62,13 @@ struct SocialForceDesc {
   /// velocity removed); the body force alone holds agents farther out
   /// unless a crowd crushes them.
   double wall_guard = 0.5;
+  /// Friction damps sliding at kappa g (1/m_i + 1/m_j), which an explicit
+  /// step of dt integrates stably only below 2 / dt: in a jam the overlap
+  /// g grows until it does not. With limit_friction, kappa g is capped at
+  /// m_ij / step (m_ij the reduced mass; a wall's: m_i), half the limit,
+  /// so that one step removes at most the sliding velocity.
+  bool limit_friction = true;
+  double step = 0.0;  ///< the step the cap assumes (build() sets the scene's dt when 0)
   /// The density map: persons per m^2 counted in square cells of this
   /// side after every step (0: off), time-averaged and its maximum, and
   /// the time each cell spends at or above density_threshold.
@@ -62,6 +76,9 @@ struct SocialForceDesc {
   double density_threshold = 4.0;   ///< persons per m^2: a cell this dense is a bottleneck
   double flow_interval = 1.0;       ///< s: the bins of exit_flow.csv
   std::optional<Vec3> direction{};  ///< walking direction when the plan has no exits
+  /// Periodic axes (x and/or y) of a corridor or a box: agents wrap
+  /// around, pairs interact across the boundary; walls do not wrap.
+  PeriodicBox periodic{};
   Plan plan{};
   FloorFieldDesc field{};
   AttrSet attributes() const { return {Attr::Radius, Attr::Mass, desired_speed_attribute()}; }
@@ -82,11 +99,16 @@ class SocialForce final : public ForceKernel {
   /// (SocialForceDesc::build measures it); bounds {xmin, ymin, xmax, ymax}:
   /// where agents walk, which the floor field covers with the plan (and
   /// field.margin around both).
-  SocialForce(const SocialForceDesc& d, double max_radius, const std::vector<double>& bounds = {});
+  /// targets: the exits (indices) some agents walk to, each given its own floor field.
+  SocialForce(const SocialForceDesc& d, double max_radius, const std::vector<double>& bounds = {},
+              const std::vector<int>& targets = {});
   std::string_view name() const override { return "social_force"; }
   KernelNeeds needs() const override;
   std::string describe() const override;
   void accumulate(const ForceState& s, double* a) const override;
+  /// accumulate()'s parts, for profiling: the driving term and the other
+  /// agents' forces, and the walls' (both: the same bits as accumulate()).
+  void accumulate_part(const ForceState& s, double* a, bool agents, bool walls) const;
   bool conservative() const override { return false; }
   /// The wall guard (see SocialForceDesc::wall_guard): an agent whose path
   /// of the step (from x - dt v, where semi-implicit Euler started it)
@@ -108,15 +130,23 @@ class SocialForce final : public ForceKernel {
   void outputs(KernelOutputs& out) const override;
   /// evacuated, exit_<name> (agents out through each exit so far),
   /// last_exit_time, mean_speed, max_density (the densest cell now),
-  /// wall_guard_pushes.
+  /// wall_guard_pushes, and with agents' own directions lane_order: the
+  /// agents binned in cells 5 m along x by 0.5 m across, sum over cells
+  /// with two or more of n (2 f - 1)^2 / sum n, f the cell's fraction
+  /// walking toward +x (1: every cell one stream, lanes; about 1/n mixed).
   void measures(const ForceState& s, std::vector<std::pair<std::string, double>>& out) const override;
 
   const SocialForceDesc& desc() const { return d_; }
   const FloorField& field() const { return field_; }
+  /// The field toward exit k alone (empty unless some agents target it).
+  const FloorField& exit_field(std::size_t k) const { return exit_fields_.at(k); }
   const WallIndex& walls() const { return walls_; }
   const std::vector<ExitRecord>& exit_records() const { return records_; }
   /// The walking direction at (x, y): the floor field's, or the fixed one.
   void walking_direction(double x, double y, double& ex, double& ey) const;
+  /// Agent i's walking direction: its own, its target exit's field, the
+  /// nearest exit's, or the fixed one.
+  void agent_direction(const ParticleStore& store, std::size_t i, double x, double y, double& ex, double& ey) const;
   double interaction_radius() const { return 2.0 * max_radius_ + d_.cutoff; }
 
  private:
@@ -124,6 +154,7 @@ class SocialForce final : public ForceKernel {
   double max_radius_;
   WallIndex walls_;
   FloorField field_;
+  std::vector<FloorField> exit_fields_{};  ///< one per exit that agents target (others empty)
   double dir_x_ = 0.0, dir_y_ = 0.0;
   std::vector<ExitRecord> records_{};
   mutable std::atomic<std::uint64_t> guard_pushes_{0};

@@ -1,5 +1,7 @@
 #pragma once
 #include <cstdint>
+#include <optional>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -9,8 +11,8 @@
 namespace partix {
 
 /// Agents for the social_force kernel, placed at random without overlap in
-/// a rectangle of the plan: none touching a wall or another agent of this
-/// generator, radii uniform in [radius_min, radius_max], desired speeds
+/// a rectangle of the plan: none touching a wall or an agent placed before
+/// (by this generator, another or a body), radii uniform in [radius_min, radius_max], desired speeds
 /// normal about speed (speed_sd; cut at 3 sd and at 0.1 m/s), at rest, z = 0.
 struct CrowdDesc {
   static constexpr std::string_view kType = "crowd";
@@ -20,6 +22,8 @@ struct CrowdDesc {
   double radius_min = 0.25, radius_max = 0.35;
   double speed = 1.34, speed_sd = 0.0;  ///< desired speed, m/s
   double mass = 80.0;                   ///< kg
+  std::string exit{};                   ///< the exit these agents walk to (empty: the nearest)
+  std::optional<Vec3> direction{};      ///< their own fixed walking direction (a corridor's stream)
   std::size_t particles() const;
   AttrSet attributes() const;
   void masses(const SceneDesc& s, std::vector<double>& out) const;
