@@ -244,7 +244,9 @@ TEST(Crowds, BottleneckFlowGrowsLinearlyWithWidth) {
   // 1.9 persons per metre per second, the flow linear in the width. Flow
   // from the 20th to the 80th percentile of exit times, while the crowd
   // in front of the corridor is dense.
-  const std::int64_t agents = kReduced ? 60 : 150;
+  // 150 agents in every build (with 60 the crowd at the door thins and the
+  // 0.8 m flow falls to 0.93 /(m s)); sanitizer builds run three widths.
+  const std::int64_t agents = 150;
   const std::vector<double> widths =
       kReduced ? std::vector<double>{0.8, 1.6, 2.4} : std::vector<double>{0.8, 1.2, 1.6, 2.0, 2.4};
   std::vector<double> flows;
@@ -275,6 +277,61 @@ TEST(Crowds, BottleneckFlowGrowsLinearlyWithWidth) {
   std::printf("bottleneck: flow = %.2f w %+.2f, R^2 = %.3f\n", slope, (sy - slope * sx) / n, r2);
   EXPECT_GT(slope, 0.0);
   EXPECT_GT(r2, 0.9);
+}
+
+TEST(Crowds, DoorsCountEveryoneWhoPasses) {
+  // A door across the corridor's mouth (x = 12, drawn upward, so the hall
+  // is on its left): everyone who has left, and everyone in the corridor
+  // now, crossed it once to the right, net of any who stepped back.
+  SceneDesc s = bottleneck(1.2, kReduced ? 40 : 100);
+  s.forces[0].get_if<SocialForceDesc>()->plan.doors.push_back({"mouth", {12.0, 5.0, 12.0, 7.0}});
+  auto sys = build_system(s);
+  for (int k = 0; k < (kReduced ? 10000 : 20000); ++k) sys->step();
+  const SocialForce& sf = social(*sys);
+  int net_right = 0, beyond = 0;
+  for (const DoorRecord& r : sf.door_records()) net_right -= r.way;
+  const ParticleStore& st = sys->store();
+  for (std::size_t i = 0; i < st.size(); ++i) beyond += st.vec(Attr::Position)[i] > 12.0 ? 1 : 0;
+  const int out = static_cast<int>(sf.exit_records().size());
+  std::printf("door: %zu crossings, net %d to the right; %d out, %d in the corridor\n", sf.door_records().size(),
+              net_right, out, beyond);
+  EXPECT_GT(out, 10);
+  EXPECT_EQ(net_right, out + beyond);
+  EXPECT_EQ(extra(sys->diagnostics(), "door_mouth"), static_cast<double>(sf.door_records().size()));
+}
+
+TEST(Crowds, AgentsEmittedAtAnEntranceWalkToTheExit) {
+  // An emitter at a corridor's entrance (a flat box at z = 0, 1 agent per
+  // second for 30 s, walking in at 1 m/s) and an exit 20 m down: every
+  // agent emitted is either still walking or out, and the first are out
+  // after about 20 m / 1.34 m/s.
+  SceneDesc s;
+  s.system.dt = 0.005;
+  s.system.integrator = "semi-implicit-euler";
+  s.radius = 0.0;
+  s.emitters.push_back(EmitterDesc{.rate = 1.0,
+                                   .stop = 30.0,
+                                   .shape = BoxShape{.min = {0.5, 0.5, 0.0}, .max = {1.5, 3.5, 0.0}},
+                                   .direction = {1, 0, 0},
+                                   .mass = 80.0,
+                                   .radius_particle = 0.25});
+  SocialForceDesc d;
+  d.plan.add_polyline({0, 0, 22, 0}, false);
+  d.plan.add_polyline({0, 4, 22, 4}, false);
+  d.plan.add_polyline({0, 0, 0, 4}, false);
+  d.plan.exits.push_back({"end", {21, 0, 21, 4}});
+  s.forces.push_back(d);
+  auto sys = build_system(s);
+  while (sys->time() < 60.0) sys->step();
+  const SocialForce& sf = social(*sys);
+  ASSERT_FALSE(sf.exit_records().empty());
+  std::printf("entrance: %llu emitted, %zu out (the first after %.1f s), %zu walking\n",
+              static_cast<unsigned long long>(sys->emitted()), sf.exit_records().size(), sf.exit_records()[0].time,
+              sys->store().size());
+  EXPECT_EQ(sys->emitted(), sf.exit_records().size() + sys->store().size());
+  EXPECT_NEAR(static_cast<double>(sys->emitted()), 30.0, 1.0);  // rate x time, within the carried fraction
+  EXPECT_EQ(sys->store().size(), 0u) << "all out 30 s after the last came in";
+  EXPECT_NEAR(sf.exit_records()[0].time, 20.0 / 1.34, 3.0);
 }
 
 TEST(Crowds, FasterIsSlower) {
@@ -322,7 +379,7 @@ TEST(Crowds, OpposingStreamsFormLanes) {
   // mix's value.
   SceneDesc s = load_scene(std::string(PARTIX_SCENES) + "/corridor.toml");
   auto sys = build_system(s);
-  const double t_end = kReduced ? 60.0 : 120.0;
+  const double t_end = 120.0;  // in every build: lanes take two minutes to settle
   double early = 0.0, late = 0.0, speed = 0.0;
   int n_early = 0, n_late = 0;
   for (int k = 0; sys->time() < t_end - 1e-9; ++k) {
@@ -440,11 +497,14 @@ TEST_F(SvgPlan, ReadsWallsExitsAndTransforms) {
                                      "<g transform=\"translate(50, 0)\"><polyline points=\"0,0 10,0 10,10\"/></g>\n"
                                      "<path d=\"M 0 0 h 10 v 10 Z\"/>\n"
                                      "<line id=\"exit-east\" x1=\"100\" y1=\"0\" x2=\"100\" y2=\"20\"/>\n"
+                                     "<line id=\"door-a\" x1=\"90\" y1=\"0\" x2=\"90\" y2=\"20\"/>\n"
                                      "<text id=\"ignore-label\">room</text>\n"
                                      "<g id=\"ignore-furniture\"><circle cx=\"5\" cy=\"5\" r=\"1\"/></g>\n"),
                                0.1);
   // 1 line + 4 rect edges + 2 polyline segments + 3 path segments (closed).
   ASSERT_EQ(p.walls.size(), 10u);
+  ASSERT_EQ(p.doors.size(), 1u);
+  EXPECT_EQ(p.doors[0].name, "door-a");
   ASSERT_EQ(p.exits.size(), 1u);
   EXPECT_EQ(p.exits[0].name, "exit-east");
   // y turned up over the viewBox's 50 units, 0.1 m per unit.
@@ -488,6 +548,9 @@ TEST(Crowds, SceneFromSvgPlanEvacuates) {
   std::vector<int> per_exit(sf.desc().plan.exits.size(), 0);
   for (const ExitRecord& r : sf.exit_records()) ++per_exit[static_cast<std::size_t>(r.exit)];
   for (std::size_t k = 0; k < per_exit.size(); ++k) EXPECT_GT(per_exit[k], 0) << sf.desc().plan.exits[k].name;
+  // Everyone out passed a room's door (drawn as id="door-...").
+  ASSERT_EQ(sf.desc().plan.doors.size(), 24u);
+  EXPECT_GE(sf.door_records().size(), sf.exit_records().size());
 }
 
 }  // namespace

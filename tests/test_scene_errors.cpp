@@ -281,6 +281,12 @@ TEST(SceneErrors, SocialForceAndCrowdKeys) {
   EXPECT_HAS(error_of(f + "[[forces.exits]]\npoints = [0, 0, 1, 1]\n"), "'forces[0].exits[0].name': required");
   EXPECT_HAS(error_of(f + "[[forces.exits]]\nname = \"a b\"\npoints = [0, 0, 1, 1]\n"), "expected letters, digits");
   EXPECT_HAS(error_of(f + exits + exits), "exit 'door' is named twice");
+  const std::string door = "[[forces.doors]]\nname = \"d1\"\npoints = [5, 0, 5, 10]\n";
+  EXPECT_HAS(error_of(f + exits + door + door), "door 'd1' is named twice");
+  EXPECT_HAS(error_of(f + exits + "[[forces.doors]]\npoints = [5, 0, 5, 10]\n"),
+             "'forces[0].doors[0].name': required: the door's name");
+  EXPECT_HAS(error_of(f + exits + "[[forces.doors]]\nname = \"d\"\npoints = [5, 0, 5, 0]\n"),
+             "expected a door of length > 0");
   EXPECT_HAS(error_of(f + "[[forces.exits]]\nname = \"e\"\npoints = [0, 0, 1, 1, 2, 2]\n"),
              "'forces[0].exits[0].points': expected 2 points");
   EXPECT_HAS(error_of(f + "svg = \"missing.svg\"\n"), "'forces[0].svg': ");

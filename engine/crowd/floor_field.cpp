@@ -52,11 +52,13 @@ FloorField::FloorField(const WallIndex& walls, const std::vector<Exit>& exits, c
   // Cost per metre: 1 on open floor, rising to 1 + penalty at a wall.
   std::vector<double> slow(n, 1.0);
   if (d.wall_distance > 0.0 && d.wall_penalty > 0.0 && !walls.empty()) {
-    const double reach = std::min(d.wall_distance, walls.cell()), r2cap = reach * reach;
+    // An index whose cells reach wall_distance (the walls' own may be finer).
+    const WallIndex wide(walls.walls(), std::max(walls.cell(), d.wall_distance));
+    const double reach = d.wall_distance, r2cap = reach * reach;
     parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
       for (std::size_t c = b; c < e; ++c) {
         const std::int64_t i = static_cast<std::int64_t>(c) % nx_, j = static_cast<std::int64_t>(c) / nx_;
-        const double dw = std::sqrt(walls.nearest_d2(cx(i), cy(j), r2cap));
+        const double dw = std::sqrt(wide.nearest_d2(cx(i), cy(j), r2cap));
         const double u = std::max(0.0, 1.0 - dw / d.wall_distance);
         slow[c] = 1.0 + d.wall_penalty * u * u;
       }

@@ -11,8 +11,16 @@ double Segment::length() const { return std::hypot(x1 - x0, y1 - y0); }
 Nearest nearest_on(const Segment& s, double x, double y) {
   const double ux = s.x1 - s.x0, uy = s.y1 - s.y0, l2 = ux * ux + uy * uy;
   double t = l2 > 0.0 ? ((x - s.x0) * ux + (y - s.y0) * uy) / l2 : 0.0;
-  t = std::clamp(t, 0.0, 1.0);
-  const double px = s.x0 + t * ux, py = s.y0 + t * uy;
+  // The ends exactly (x0 + 1 (x1 - x0) need not be x1): two walls meeting
+  // at a corner then share the nearest point bit for bit, and it pushes once.
+  double px = s.x0, py = s.y0;
+  if (t >= 1.0) {
+    px = s.x1;
+    py = s.y1;
+  } else if (t > 0.0) {
+    px = s.x0 + t * ux;
+    py = s.y0 + t * uy;
+  }
   return {px, py, (x - px) * (x - px) + (y - py) * (y - py)};
 }
 
@@ -48,7 +56,7 @@ void Plan::add_polyline(const std::vector<double>& xy, bool closed) {
 }
 
 std::vector<double> Plan::bounds() const {
-  if (walls.empty() && exits.empty()) return {0.0, 0.0, 0.0, 0.0};
+  if (walls.empty() && exits.empty() && doors.empty()) return {0.0, 0.0, 0.0, 0.0};
   double b[4] = {INFINITY, INFINITY, -INFINITY, -INFINITY};
   auto grow = [&](const Segment& s) {
     b[0] = std::min({b[0], s.x0, s.x1});
@@ -58,6 +66,7 @@ std::vector<double> Plan::bounds() const {
   };
   for (const Segment& s : walls) grow(s);
   for (const Exit& e : exits) grow(e.line);
+  for (const Exit& e : doors) grow(e.line);
   return {b[0], b[1], b[2], b[3]};
 }
 

@@ -51,6 +51,9 @@ SocialForce::SocialForce(const SocialForceDesc& d, double max_radius, const std:
   if (!(d.range > 0.0) || !(d.wall_range > 0.0)) throw std::invalid_argument("social_force: range must be > 0");
   // Bins of the walls' index: one query reaches an agent's radius plus the cutoff.
   walls_ = WallIndex(d_.plan.walls, std::max(max_radius_ + d_.cutoff, 0.5));
+  std::vector<Segment> doors;
+  for (const Exit& e : d_.plan.doors) doors.push_back(e.line);
+  doors_ = WallIndex(doors, 1.0);
   std::vector<double> b = d_.plan.bounds();
   const bool planned = !d_.plan.walls.empty() || !d_.plan.exits.empty();
   if (bounds.size() == 4) {
@@ -72,11 +75,12 @@ SocialForce::SocialForce(const SocialForceDesc& d, double max_radius, const std:
     const double c = d_.density_cell;
     map_x0_ = b[0] - c;
     map_y0_ = b[1] - c;
-    map_nx_ = static_cast<std::int64_t>(std::ceil((b[2] - b[0]) / c)) + 2;
-    map_ny_ = static_cast<std::int64_t>(std::ceil((b[3] - b[1]) / c)) + 2;
-    if (static_cast<double>(map_nx_) * static_cast<double>(map_ny_) > static_cast<double>(1 << 24))
-      throw std::invalid_argument("social_force: the density map would have " + std::to_string(map_nx_ * map_ny_) +
+    const double nx = std::ceil((b[2] - b[0]) / c) + 2.0, ny = std::ceil((b[3] - b[1]) / c) + 2.0;
+    if (!(nx * ny <= static_cast<double>(1 << 24)))
+      throw std::invalid_argument("social_force: the density map would have " + std::to_string(nx * ny) +
                                   " cells; expected at most 2^24 (a larger density_cell)");
+    map_nx_ = static_cast<std::int64_t>(nx);
+    map_ny_ = static_cast<std::int64_t>(ny);
     const std::size_t cells = static_cast<std::size_t>(map_nx_ * map_ny_);
     map_sum_.assign(cells, 0.0);
     map_max_.assign(cells, 0.0);
@@ -106,9 +110,9 @@ std::string SocialForce::describe() const {
   int len =
       std::snprintf(buf, sizeof buf,
                     "social_force: Helbing-Farkas-Vicsek (A %g N, B %g m, k %g kg/s^2, kappa %g kg/(m s), tau %g s, "
-                    "anisotropy %g, cutoff %g m); plan %.4g x %.4g m, %zu wall segments, %zu exits",
+                    "anisotropy %g, cutoff %g m); plan %.4g x %.4g m, %zu wall segments, %zu exits, %zu doors",
                     d_.strength, d_.range, d_.body, d_.friction, d_.relaxation_time, d_.anisotropy, d_.cutoff,
-                    b[2] - b[0], b[3] - b[1], d_.plan.walls.size(), d_.plan.exits.size());
+                    b[2] - b[0], b[3] - b[1], d_.plan.walls.size(), d_.plan.exits.size(), d_.plan.doors.size());
   if (!field_.empty())
     std::snprintf(buf + len, sizeof buf - static_cast<std::size_t>(len),
                   "; floor field %lld x %lld cells of %g m (%.3g MB)", static_cast<long long>(field_.nx()),
@@ -324,6 +328,24 @@ void SocialForce::count_cells(const ForceState& s) const {
 }
 
 void SocialForce::end_step(const ForceState& s, double dt) {
+  if (!doors_.empty() && dt > 0.0) {
+    // Serial, in index order: the records' order is the same for any
+    // thread count. A step longer than the index's cell (200 m/s) is not
+    // looked along.
+    const std::size_t n = s.n(), st = s.stride();
+    for (std::size_t i = 0; i < n; ++i) {
+      const Segment path{s.x[i] - dt * s.v[i], s.x[st + i] - dt * s.v[st + i], s.x[i], s.x[st + i]};
+      const double len = path.length();
+      if (!(len > 0.0)) continue;
+      doors_.for_each_near(path.x0, path.y0, std::min(doors_.cell(), len), [&](std::size_t k, const Nearest&) {
+        const Segment& door = doors_.walls()[k];
+        if (!segments_meet(path, door)) return;
+        const double side = (door.x1 - door.x0) * (path.y1 - door.y0) - (door.y1 - door.y0) * (path.x1 - door.x0);
+        if (side == 0.0) return;  // ends on the line: counted by the step that leaves it
+        door_records_.push_back({s.t, static_cast<std::int32_t>(k), side > 0.0 ? 1 : -1});
+      });
+    }
+  }
   if (map_sum_.empty()) return;
   count_cells(s);
   const double per_m2 = 1.0 / (d_.density_cell * d_.density_cell);
@@ -356,12 +378,35 @@ void SocialForce::outputs(KernelOutputs& out) const {
     for (const Exit& e : d_.plan.exits) f.columns.push_back(e.name);
     double last = 0.0;
     for (const ExitRecord& r : records_) last = std::max(last, r.time);
-    const double bin = d_.flow_interval;
+    const double bin = std::max(d_.flow_interval, last / 1e6);  // at most a million rows
     const std::size_t bins = records_.empty() ? 0 : static_cast<std::size_t>(std::floor(last / bin)) + 1;
     std::vector<std::vector<double>> counts(bins, std::vector<double>(d_.plan.exits.size(), 0.0));
     for (const ExitRecord& r : records_)
       counts[std::min(bins - 1, static_cast<std::size_t>(std::floor(r.time / bin)))]
             [static_cast<std::size_t>(r.exit)] += 1.0;
+    for (std::size_t k = 0; k < bins; ++k) {
+      std::vector<std::string> row{num(static_cast<double>(k) * bin)};
+      for (double c : counts[k]) row.push_back(num(c / bin));
+      f.rows.push_back(std::move(row));
+    }
+    out.tables.push_back(std::move(f));
+  }
+  if (!d_.plan.doors.empty()) {
+    KernelTable f{"door_flow", {"time"}, {}};
+    for (const Exit& e : d_.plan.doors) {
+      f.columns.push_back(e.name);
+      f.columns.push_back(e.name + "_net_left");
+    }
+    double last = 0.0;
+    for (const DoorRecord& r : door_records_) last = std::max(last, r.time);
+    const double bin = std::max(d_.flow_interval, last / 1e6);  // at most a million rows
+    const std::size_t bins = door_records_.empty() ? 0 : static_cast<std::size_t>(std::floor(last / bin)) + 1;
+    std::vector<std::vector<double>> counts(bins, std::vector<double>(2 * d_.plan.doors.size(), 0.0));
+    for (const DoorRecord& r : door_records_) {
+      auto& row = counts[std::min(bins - 1, static_cast<std::size_t>(std::floor(r.time / bin)))];
+      row[2 * static_cast<std::size_t>(r.door)] += 1.0;
+      row[2 * static_cast<std::size_t>(r.door) + 1] += r.way;
+    }
     for (std::size_t k = 0; k < bins; ++k) {
       std::vector<std::string> row{num(static_cast<double>(k) * bin)};
       for (double c : counts[k]) row.push_back(num(c / bin));
@@ -435,7 +480,7 @@ bool SocialForce::cull(const ForceState& s, std::span<std::uint8_t> keep) {
 
 std::vector<std::uint8_t> SocialForce::save_state() const {
   const std::size_t cells = map_sum_.size();
-  std::vector<std::uint8_t> out(8 + 8 + records_.size() * 20 + 16 + 24 * cells);
+  std::vector<std::uint8_t> out(8 + 8 + records_.size() * 20 + 16 + 24 * cells + 8 + 16 * door_records_.size());
   const std::uint64_t count = records_.size(), pushes = guard_pushes_.load();
   std::memcpy(out.data(), &count, 8);
   std::memcpy(out.data() + 8, &pushes, 8);
@@ -454,6 +499,15 @@ std::vector<std::uint8_t> SocialForce::save_state() const {
     if (cells > 0) std::memcpy(o, m->data(), 8 * cells);
     o += 8 * cells;
   }
+  const std::uint64_t doors = door_records_.size();
+  std::memcpy(o, &doors, 8);
+  o += 8;
+  for (const DoorRecord& r : door_records_) {
+    std::memcpy(o, &r.time, 8);
+    std::memcpy(o + 8, &r.door, 4);
+    std::memcpy(o + 12, &r.way, 4);
+    o += 16;
+  }
   return out;
 }
 
@@ -462,11 +516,17 @@ void SocialForce::restore_state(std::span<const std::uint8_t> bytes) {
   std::uint64_t count = 0, pushes = 0;
   std::memcpy(&count, bytes.data(), 8);
   std::memcpy(&pushes, bytes.data() + 8, 8);
-  if (bytes.size() < 32 + count * 20) throw std::invalid_argument("social_force: state of the wrong length");
+  if (count > (bytes.size() - 16) / 20 || bytes.size() < 32 + count * 20)
+    throw std::invalid_argument("social_force: state of the wrong length");
   std::uint64_t cells = 0;
   std::memcpy(&cells, bytes.data() + 16 + count * 20, 8);
-  if (cells != map_sum_.size() || bytes.size() != 32 + count * 20 + 24 * cells)
+  const std::size_t head = 32 + count * 20 + 24 * cells;
+  if (cells != map_sum_.size() || bytes.size() < head + 8)
     throw std::invalid_argument("social_force: state of the wrong length (another plan's density map?)");
+  std::uint64_t doors = 0;
+  std::memcpy(&doors, bytes.data() + head, 8);
+  if (doors > (bytes.size() - head - 8) / 16 || bytes.size() != head + 8 + 16 * doors)
+    throw std::invalid_argument("social_force: state of the wrong length");
   std::vector<ExitRecord> recs(count);
   const std::uint8_t* o = bytes.data() + 16;
   for (ExitRecord& r : recs) {
@@ -483,7 +543,18 @@ void SocialForce::restore_state(std::span<const std::uint8_t> bytes) {
     if (cells > 0) std::memcpy(m->data(), o, 8 * cells);
     o += 8 * cells;
   }
+  o += 8;
+  std::vector<DoorRecord> door_recs(doors);
+  for (DoorRecord& r : door_recs) {
+    std::memcpy(&r.time, o, 8);
+    std::memcpy(&r.door, o + 8, 4);
+    std::memcpy(&r.way, o + 12, 4);
+    if (r.door < 0 || static_cast<std::size_t>(r.door) >= d_.plan.doors.size())
+      throw std::invalid_argument("social_force: state names a door the plan lacks");
+    o += 16;
+  }
   records_ = std::move(recs);
+  door_records_ = std::move(door_recs);
   guard_pushes_ = pushes;
 }
 
@@ -517,6 +588,11 @@ void SocialForce::measures(const ForceState& s, std::vector<std::pair<std::strin
     out.emplace_back("evacuated", static_cast<double>(records_.size()));
     for (std::size_t k = 0; k < counts.size(); ++k) out.emplace_back("exit_" + d_.plan.exits[k].name, counts[k]);
     out.emplace_back("last_exit_time", last);
+  }
+  if (!d_.plan.doors.empty()) {
+    std::vector<double> counts(d_.plan.doors.size(), 0.0);
+    for (const DoorRecord& r : door_records_) counts[static_cast<std::size_t>(r.door)] += 1.0;
+    for (std::size_t k = 0; k < counts.size(); ++k) out.emplace_back("door_" + d_.plan.doors[k].name, counts[k]);
   }
   if (!map_sum_.empty()) {
     count_cells(s);

@@ -36,7 +36,8 @@ std::string csv_field(const std::string& s) {
 
 Image heat_map(const KernelMap& m) {
   Image img;
-  const int per = std::max(2, std::min(16, static_cast<int>(2048 / std::max<std::size_t>(1, m.nx))));
+  const std::size_t longest = std::max<std::size_t>(1, std::max(m.nx, m.ny));
+  const int per = std::max(2, std::min(16, static_cast<int>(2048 / longest)));
   img.width = static_cast<int>(m.nx) * per;
   img.height = static_cast<int>(m.ny) * per;
   img.rgb.assign(static_cast<std::size_t>(img.width) * static_cast<std::size_t>(img.height) * 3, 0);

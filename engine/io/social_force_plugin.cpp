@@ -55,6 +55,7 @@ PARTIX_PLUGIN(kernel_social_force) {
                      {"direction", "unset", "", "walking direction [x, y, z] when the plan has no exits"},
                      {"walls", "none", "", "array of tables: points = [x0, y0, x1, y1, ...] (m), closed = false"},
                      {"exits", "none", "", "array of tables: name, points = [x0, y0, x1, y1] (m)"},
+                     {"doors", "none", "", "array of tables: name, points = [x0, y0, x1, y1] (m): crossings counted"},
                      {"svg", "unset", "", "a plan drawn in SVG (walls and exits; see README), relative to the scene"},
                      {"svg_scale", "1", "m/unit", "metres per SVG user unit, > 0"},
                      {"field_resolution", "0.1", "m", "cell size of the floor field, > 0"},
@@ -108,27 +109,47 @@ PARTIX_PLUGIN(kernel_social_force) {
            } catch (const std::exception& e) {
              r.fail("svg", e.what());
            }
+           // The drawing's ids become diagnostics columns: each once, in
+           // the characters a column takes.
+           for (const std::vector<Exit>* kind : {&d.plan.exits, &d.plan.doors}) {
+             std::set<std::string> seen;
+             for (const Exit& e : *kind) {
+               for (char ch : e.name)
+                 if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-'))
+                   r.fail("svg", *svg + ": the id '" + e.name +
+                                     "' names an exit or door; expected letters, digits, '_' or '-'");
+               if (!seen.insert(e.name).second)
+                 r.fail("svg", *svg + ": the id '" + e.name +
+                                   "' names two exits or doors (a path of several segments?); expected one each");
+             }
+           }
          }
          for (auto& w : r.tables("walls")) {
            const std::vector<double> xy = points(*w, "points", 0);
            d.plan.add_polyline(xy, w->boolean("closed", false));
            w->finish();
          }
-         std::set<std::string> names;
-         for (const Exit& e : d.plan.exits) names.insert(e.name);
-         for (auto& e : r.tables("exits")) {
-           const std::string name = e->maybe_string("name").value_or("");
-           if (name.empty()) e->fail("name", "required: the exit's name (a column of diagnostics.csv)");
-           for (char ch : name)
-             if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-'))
-               e->fail("name", "expected letters, digits, '_' or '-', not '" + name + "'");
-           if (!names.insert(name).second) e->fail("name", "exit '" + name + "' is named twice");
-           const std::vector<double> xy = points(*e, "points", 4);
-           const Segment s{xy[0], xy[1], xy[2], xy[3]};
-           if (!(s.length() > 0.0)) e->fail("points", "expected an exit of length > 0");
-           d.plan.exits.push_back({name, s});
-           e->finish();
-         }
+         // Exits and doors: named segments, each name once per kind.
+         auto named = [&](const char* key, const char* what, std::vector<Exit>& into) {
+           std::set<std::string> names;
+           for (const Exit& e : into) names.insert(e.name);
+           for (auto& e : r.tables(key)) {
+             const std::string name = e->maybe_string("name").value_or("");
+             if (name.empty())
+               e->fail("name", std::string("required: the ") + what + "'s name (a column of diagnostics.csv)");
+             for (char ch : name)
+               if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-'))
+                 e->fail("name", "expected letters, digits, '_' or '-', not '" + name + "'");
+             if (!names.insert(name).second) e->fail("name", std::string(what) + " '" + name + "' is named twice");
+             const std::vector<double> xy = points(*e, "points", 4);
+             const Segment s{xy[0], xy[1], xy[2], xy[3]};
+             if (!(s.length() > 0.0)) e->fail("points", std::string("expected a ") + what + " of length > 0");
+             into.push_back({name, s});
+             e->finish();
+           }
+         };
+         named("exits", "exit", d.plan.exits);
+         named("doors", "door", d.plan.doors);
          for (const Segment& s : d.plan.walls)
            if (!(s.length() > 0.0)) r.fail("walls", "a wall segment has length 0 (two equal points in a row)");
          if (d.plan.exits.size() > 32000) r.fail("exits", "expected at most 32000 exits");

@@ -121,13 +121,26 @@ struct Reader {
   }
 
   void emit(const pugi::xml_node& e, const Affine& m, const std::vector<double>& xy, bool closed) {
-    std::vector<double> out(xy.size());
+    // A point repeated (a closed shape that ends on its start before Z, as
+    // CAD exports write them) draws no segment.
+    std::vector<double> out;
     for (std::size_t k = 0; k + 1 < xy.size(); k += 2) {
       const double x = m[0] * xy[k] + m[2] * xy[k + 1] + m[4], y = m[1] * xy[k] + m[3] * xy[k + 1] + m[5];
-      out[k] = scale * x;
-      out[k + 1] = scale * (flip - y);
+      const double px = scale * x, py = scale * (flip - y);
+      if (!std::isfinite(px) || !std::isfinite(py)) fail(e, "a coordinate is not finite after its transform");
+      if (out.size() >= 2 && out[out.size() - 2] == px && out.back() == py) continue;
+      out.push_back(px);
+      out.push_back(py);
     }
+    if (closed && out.size() >= 4 && out[0] == out[out.size() - 2] && out[1] == out.back()) out.resize(out.size() - 2);
+    if (out.size() < 4) return;  // a single point
     const std::string id = e.attribute("id").value(), cls = e.attribute("class").value();
+    if (id.rfind("door", 0) == 0 || cls.rfind("door", 0) == 0) {
+      if (out.size() != 4) fail(e, "a door must be one straight segment (a <line> or a two-point path)");
+      plan.doors.push_back(
+          {id.empty() ? "door" + std::to_string(plan.doors.size()) : id, {out[0], out[1], out[2], out[3]}});
+      return;
+    }
     if (id.rfind("exit", 0) == 0 || cls.rfind("exit", 0) == 0) {
       if (out.size() != 4) fail(e, "an exit must be one straight segment (a <line> or a two-point path)");
       plan.exits.push_back(
@@ -152,7 +165,8 @@ struct Reader {
       while (pos < d.size() && (std::isspace(static_cast<unsigned char>(d[pos])) || d[pos] == ',')) ++pos;
       char* end = nullptr;
       v = std::strtod(d.c_str() + pos, &end);
-      if (end == d.c_str() + pos) fail(e, "malformed path data near character " + std::to_string(pos));
+      if (end == d.c_str() + pos || !std::isfinite(v))
+        fail(e, "malformed path data near character " + std::to_string(pos));
       pos = static_cast<std::size_t>(end - d.c_str());
     };
     while (true) {
@@ -165,13 +179,14 @@ struct Reader {
           cy = sy;
           flush(true);
           cur = {};
+          cmd = 0;  // a command must follow
           continue;
         }
         if (std::string("MmLlHhVv").find(cmd) == std::string::npos)
           fail(e, std::string("path command '") + cmd +
                       "' draws a curve; walls must be straight (convert curves to line segments)");
       } else if (cmd == 0) {
-        fail(e, "path data must start with a command");
+        fail(e, "expected a path command (M, L, H, V or Z) near character " + std::to_string(pos));
       }
       const bool rel = std::islower(static_cast<unsigned char>(cmd));
       double x = cx, y = cy;

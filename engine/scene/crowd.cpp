@@ -51,6 +51,10 @@ void CrowdDesc::check(const SceneDesc& s, Keys& k) const {
     }
     if (!found)
       k.fail("exit", "the plan has no exit '" + exit + "'; expected one of " + (names.empty() ? "(none)" : names));
+    for (std::size_t e = 0; e < sf->plan.exits.size(); ++e)
+      if (sf->plan.exits[e].name == exit && e >= 255)
+        k.fail("exit",
+               "'" + exit + "' is the plan's exit " + std::to_string(e + 1) + "; agents can target the first 255");
   }
   // Discs packed at random jam near 0.55 of the area (random sequential
   // adsorption); beyond that the placement could not finish.
@@ -80,8 +84,12 @@ void CrowdDesc::place(PlaceContext& c) const {
     heading_y = direction->y / len;
   }
   Rng rng(c.seed, c.stream, 0);
-  // Agents already placed, hashed by cells of one diameter.
-  const double cell = 2.0 * radius_max;
+  // Agents already placed, hashed by cells of one contact distance (the
+  // largest earlier radius plus this crowd's largest).
+  double earlier = radius_max;
+  if (c.store.has(Attr::Radius))
+    for (std::size_t i = 0; i < c.store.size(); ++i) earlier = std::max(earlier, c.store.scalar(Attr::Radius)[i]);
+  const double cell = radius_max + earlier;
   std::unordered_map<std::int64_t, std::vector<std::size_t>> bins;
   auto key = [&](double x, double y) {
     const std::int64_t i = static_cast<std::int64_t>(std::floor((x - region[0]) / cell));
@@ -104,7 +112,7 @@ void CrowdDesc::place(PlaceContext& c) const {
       bins[key(xi, yi)].push_back(px.size());
       px.push_back(xi);
       py.push_back(yi);
-      pr.push_back(std::min(r, radius_max));
+      pr.push_back(r);
     }
   }
   for (std::size_t a = 0; a < n; ++a) {

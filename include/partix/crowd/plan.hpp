@@ -32,6 +32,10 @@ struct Exit {
 struct Plan {
   std::vector<Segment> walls{};
   std::vector<Exit> exits{};
+  /// Named segments agents pass through (a room's door, a corridor's
+  /// cross-section): the crowd kernel counts who crosses them, when and
+  /// which way. They neither stop nor remove anyone.
+  std::vector<Exit> doors{};
   /// Appends the polyline through points (x0, y0, x1, y1, ...), closed
   /// back to its first point when closed is set.
   void add_polyline(const std::vector<double>& xy, bool closed);

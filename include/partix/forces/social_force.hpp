@@ -93,6 +93,15 @@ struct ExitRecord {
   std::int32_t exit;
 };
 
+/// One crossing of a door: the time, the door (index into the plan's doors)
+/// and the way (+1: to the left of the door's line from its first point to
+/// its second, -1: to the right).
+struct DoorRecord {
+  double time;
+  std::int32_t door;
+  std::int32_t way;
+};
+
 class SocialForce final : public ForceKernel {
  public:
   /// max_radius: the largest agent radius the neighbour search must reach
@@ -121,15 +130,19 @@ class SocialForce final : public ForceKernel {
   std::vector<std::uint8_t> save_state() const override;
   void restore_state(std::span<const std::uint8_t> bytes) override;
   std::optional<FrequencyHint> frequency_hint(const ForceState& s) const override;
-  /// Counts the agents into the density map (see SocialForceDesc::density_cell).
+  /// Counts the agents into the density map (see SocialForceDesc::density_cell)
+  /// and the crossings of the plan's doors (each agent's step, from
+  /// x - dt v to x, against the door lines).
   void end_step(const ForceState& s, double dt) override;
   /// exits.csv (id, time, exit of every agent out), exit_flow.csv (persons
-  /// per second through each exit, in flow_interval bins),
+  /// per second through each exit, in flow_interval bins), door_flow.csv
+  /// (the same through each door, both ways, and net to the left),
   /// density_mean / density_max maps, bottlenecks.csv (the cells at or above
   /// density_threshold, longest first).
   void outputs(KernelOutputs& out) const override;
   /// evacuated, exit_<name> (agents out through each exit so far),
-  /// last_exit_time, mean_speed, max_density (the densest cell now),
+  /// last_exit_time, door_<name> (crossings of each door so far, both
+  /// ways), mean_speed, max_density (the densest cell now),
   /// wall_guard_pushes, and with agents' own directions lane_order: the
   /// agents binned in cells 5 m along x by 0.5 m across, sum over cells
   /// with two or more of n (2 f - 1)^2 / sum n, f the cell's fraction
@@ -142,6 +155,7 @@ class SocialForce final : public ForceKernel {
   const FloorField& exit_field(std::size_t k) const { return exit_fields_.at(k); }
   const WallIndex& walls() const { return walls_; }
   const std::vector<ExitRecord>& exit_records() const { return records_; }
+  const std::vector<DoorRecord>& door_records() const { return door_records_; }
   /// The walking direction at (x, y): the floor field's, or the fixed one.
   void walking_direction(double x, double y, double& ex, double& ey) const;
   /// Agent i's walking direction: its own, its target exit's field, the
@@ -157,6 +171,8 @@ class SocialForce final : public ForceKernel {
   std::vector<FloorField> exit_fields_{};  ///< one per exit that agents target (others empty)
   double dir_x_ = 0.0, dir_y_ = 0.0;
   std::vector<ExitRecord> records_{};
+  std::vector<DoorRecord> door_records_{};
+  WallIndex doors_;
   mutable std::atomic<std::uint64_t> guard_pushes_{0};
   // The density map's grid and what it gathered (part of the saved state).
   double map_x0_ = 0.0, map_y0_ = 0.0;

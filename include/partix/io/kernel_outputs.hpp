@@ -19,7 +19,8 @@ std::vector<std::string> write_kernel_outputs(const System& sys, const std::stri
 
 /// The heat map: cells coloured from black (0) through purple and orange
 /// to pale yellow (scale_max, or the largest value), north up, at least
-/// 2 pixels per cell and at most 2048 pixels across; lines in light grey.
+/// 2 pixels per cell and otherwise at most 2048 pixels along the longer
+/// side; lines in light grey.
 Image heat_map(const KernelMap& m);
 
 }  // namespace partix

@@ -5,7 +5,8 @@
 /// straight edges of `line`, `polyline`, `polygon`, `rect` and `path`
 /// elements (M, L, H, V, Z and their relative forms; a curve is refused,
 /// naming its element); an element whose id or class starts with "exit" is
-/// an exit instead (its id names it), and one whose id or class starts with
+/// an exit instead (its id names it), one starting with "door" a door
+/// (a counted cross-section, named by its id), and one whose id or class starts with
 /// "ignore" is skipped (labels, furniture layers). transform attributes
 /// (matrix, translate, scale, rotate) on elements and groups are applied.
 ///
