@@ -43,7 +43,35 @@ find_package(PNG REQUIRED)
 # Building plans drawn in SVG (crowds), private to partix::scene.
 find_package(pugixml REQUIRED)
 
+# The Python module (python/): on when pybind11 and Python's headers are
+# found, except in the sanitizer builds (an instrumented extension needs the
+# sanitizer runtime preloaded into python3). Debian's own interpreter, whose
+# numpy the tests use; -DPython3_EXECUTABLE overrides.
+if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+set(_partix_python_default OFF)
+if(NOT PARTIX_SANITIZE)
+  find_package(Python3 QUIET COMPONENTS Interpreter Development.Module)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.6 CONFIG QUIET)
+  if(pybind11_FOUND AND Python3_Development.Module_FOUND)
+    set(_partix_python_default ON)
+  endif()
+endif()
+option(PARTIX_PYTHON "Build the partix Python module (pybind11)" ${_partix_python_default})
+if(PARTIX_PYTHON)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.6 CONFIG REQUIRED)
+  # The libraries go into a shared extension module.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
 add_subdirectory(engine)
+if(PARTIX_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # The API reference: cmake --build build --target docs (Doxygen, warnings
 # are errors; the test suite builds it when doxygen is installed, so this

@@ -78,8 +78,21 @@ endif()
 if(NOT PARTIX_SANITIZE)
   add_test(NAME embed.find_package
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/embed_example.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
-            ${PROJECT_BINARY_DIR}/embed-staging)
+            ${PROJECT_BINARY_DIR}/embed-staging $<$<BOOL:${PARTIX_PYTHON}>:${Python3_EXECUTABLE}>)
   set_tests_properties(embed.find_package PROPERTIES LABELS embed TIMEOUT 600)
+endif()
+
+# The Python module (pytest: views, dict scenes, errors, callbacks, the GIL,
+# Ctrl-C, the example) and the Python benchmark at a tiny size.
+if(PARTIX_PYTHON)
+  add_test(NAME python.pytest
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  add_test(NAME smoke.python_step COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/bench/python_step.py)
+  set_tests_properties(python.pytest smoke.python_step PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PARTIX_SCENES=${PROJECT_SOURCE_DIR}/scenes;MPLBACKEND=Agg;PARTIX_BENCH_TINY=1"
+    TIMEOUT 600)
+  set_tests_properties(python.pytest PROPERTIES LABELS python)
+  set_tests_properties(smoke.python_step PROPERTIES LABELS bench)
 endif()
 
 # HDF5 snapshots as other tools see them: h5py (layout, dtypes, values, bad

@@ -151,5 +151,66 @@ TEST(Store, SystemAddParticlesRunsThem) {
   EXPECT_DOUBLE_EQ(sys.store().positions()(1, 0), 0.9);
 }
 
+TEST(Store, ShareKeepsABlockAliveAfterTheStoreLetsItGo) {
+  // What a host's zero-copy view holds: growth reallocates every block and
+  // a committed step swaps position blocks, yet the shared bytes stay
+  // allocated and unchanged, and the layout version tells they are stale.
+  ParticleStore s = make_store(10);
+  const std::shared_ptr<const void> held = s.share(Attr::Position);
+  const auto* old = static_cast<const double*>(held.get());
+  ASSERT_EQ(old, s.vec(Attr::Position));
+  const std::vector<double> before(old, old + 3 * s.stride());
+  const std::uint64_t version = s.layout_version();
+  s.add(1000);
+  EXPECT_NE(s.vec(Attr::Position), old);
+  EXPECT_NE(s.layout_version(), version);
+  EXPECT_EQ(std::vector<double>(old, old + before.size()), before);
+  EXPECT_EQ(held.use_count(), 1);  // the store holds it no more
+  EXPECT_EQ(ParticleStore().share(Attr::Position), nullptr);
+}
+
+TEST(Store, StateChangedMakesTheNextStepReevaluate) {
+  // A host moves the particles in place between steps. Without
+  // state_changed() leapfrog would kick with the accelerations cached from
+  // the old positions; with it, the run equals one built from the moved state.
+  auto make = [] {
+    SystemDesc d;
+    d.dt = 0.01;
+    return std::make_unique<System>(d);
+  };
+  struct Spring final : ForceKernel {
+    std::string_view name() const override { return "spring"; }
+    void accumulate(const ForceState& st, double* a) const override {
+      for (int c = 0; c < 3; ++c)
+        for (std::size_t i = 0; i < st.n(); ++i) a[c * st.stride() + i] -= st.x[c * st.stride() + i];
+    }
+  };
+  auto moved = make();
+  moved->add_kernel(std::make_unique<Spring>());
+  const std::vector<double> x{1, 2}, y{0, 1}, z{0, 0};
+  moved->add_particles({.x = x, .y = y, .z = z});
+  moved->step();
+  for (int c = 0; c < 3; ++c)
+    for (std::size_t i = 0; i < 2; ++i) moved->store().component(Attr::Position, c)[i] *= 3.0;
+  moved->state_changed();
+  const ParticleStore& m = moved->store();
+  std::vector<double> mx(m.component(Attr::Position, 0), m.component(Attr::Position, 0) + 2),
+      my(m.component(Attr::Position, 1), m.component(Attr::Position, 1) + 2), mz(2, 0.0),
+      vx(m.component(Attr::Velocity, 0), m.component(Attr::Velocity, 0) + 2),
+      vy(m.component(Attr::Velocity, 1), m.component(Attr::Velocity, 1) + 2);
+  auto fresh = make();
+  fresh->add_kernel(std::make_unique<Spring>());
+  fresh->add_particles({.x = mx, .y = my, .z = mz, .vx = vx, .vy = vy, .vz = mz});
+  for (int k = 0; k < 3; ++k) {
+    moved->step();
+    fresh->step();
+  }
+  for (int c = 0; c < 2; ++c)
+    for (std::size_t i = 0; i < 2; ++i) {
+      EXPECT_EQ(moved->store().component(Attr::Position, c)[i], fresh->store().component(Attr::Position, c)[i]);
+      EXPECT_EQ(moved->store().component(Attr::Velocity, c)[i], fresh->store().component(Attr::Velocity, c)[i]);
+    }
+}
+
 }  // namespace
 }  // namespace partix

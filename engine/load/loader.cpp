@@ -12,6 +12,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "document.hpp"
 #include "partix/core/error.hpp"
 #include "partix/integrate/integrator.hpp"
 #include "partix/plugin/registry.hpp"
@@ -307,8 +308,20 @@ SceneDesc load_scene(const std::string& path, std::span<const std::string> overr
   return parse_scene(read_scene_file(path), path, overrides);
 }
 
+toml::table detail::scene_document(const std::string& path, std::span<const std::string> overrides) {
+  partix::register_scene_plugins();
+  toml::table doc = parse_text(read_scene_file(path), path);
+  for (const std::string& o : overrides) detail::apply_override(doc, o);
+  return doc;
+}
+
+SceneDesc detail::read_scene_document(const toml::table& doc, const std::string& source) {
+  partix::register_scene_plugins();
+  return read_document(doc, source);
+}
+
 std::vector<std::string> scene_file_errors(const std::string& path, std::span<const std::string> overrides) {
-  register_scene_plugins();
+  partix::register_scene_plugins();
   try {
     const std::string text = read_scene_file(path);
     toml::table doc = parse_text(text, path);

@@ -67,6 +67,17 @@ void System::in_arena(F&& f) const {
     f();
 }
 
+void System::state_changed() {
+  a_valid_ = false;
+  potential_epoch_.assign(potential_epoch_.size(), 0);
+  in_arena([&] {
+    if (neighbors_ && store_.size() > 0) neighbors_->update(positions(), true);
+    // The tree compares positions, not masses: a host that wrote masses
+    // needs a new one for the potential of this state.
+    if (octree_ && store_.size() > 0) build_octree(store_.vec(Attr::Position));
+  });
+}
+
 // What a failed step restores besides positions and velocities (which the
 // integrator never overwrote: it wrote the spare blocks).
 struct System::SavePoint {
@@ -337,7 +348,7 @@ const Neighbors* System::prepare_neighbors() {
     plan_octree();
     // Built once now, so `partix info` reports its size and the first
     // diagnostics find it current.
-    if (octree_) build_octree(store_.vec(Attr::Position));
+    if (octree_ && store_.size() > 0) build_octree(store_.vec(Attr::Position));
     plan_neighbors();
     if (!neighbors_) return;
     wrap_periodic();

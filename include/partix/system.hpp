@@ -90,6 +90,12 @@ class System final : public Derivatives {
   /// (SystemDesc::attributes or store().allocate()).
   std::size_t add_particles(const ParticleArrays& a);
 
+  /// The host wrote positions, velocities or attributes in place (through
+  /// store() or a view): accelerations are evaluated afresh before the next
+  /// step uses them; neighbour search, the octree and the potential caches
+  /// are rebuilt.
+  void state_changed();
+
   /// Set-up. Each addition allocates the attributes it declares.
   void add_kernel(std::unique_ptr<ForceKernel> k);
   void add_collider(std::unique_ptr<Collider> c) { colliders_.push_back(std::move(c)); }

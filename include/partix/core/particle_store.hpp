@@ -11,6 +11,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <type_traits>
@@ -89,6 +90,11 @@ class ParticleStore {
   AttrView<double> velocities() { return view<double>(Attr::Velocity); }
   AttrView<const double> positions() const { return view<double>(Attr::Position); }
   AttrView<const double> velocities() const { return view<double>(Attr::Velocity); }
+  /// An owner that keeps attribute a's current block allocated after the
+  /// store lets it go (growth, swaps): what a host's zero-copy view (the
+  /// Python module's NumPy arrays) holds, so that a stale view reads old
+  /// values instead of freed memory. layout_version() tells it is stale.
+  std::shared_ptr<const void> share(Attr a) const { return column(a).share(); }
   /// Changes whenever a view's pointers or indices would go stale: growth,
   /// removal, reordering, a committed step's block swap.
   std::uint64_t layout_version() const { return layout_version_; }
