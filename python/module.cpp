@@ -62,6 +62,7 @@ PYBIND11_MODULE(_partix, m) {
       .def_property_readonly("kernels", &Simulation::kernel_names)
       .def_property_readonly("warnings", &Simulation::warnings)
       .def("diagnostics", &Simulation::diagnostics)
+      .def("counters", &Simulation::counters)
       .def("_view", &Simulation::view, py::arg("name"))
       .def("_add_particles", &Simulation::add_particles)
       .def("_add_kernel", &Simulation::add_kernel)

@@ -1,5 +1,6 @@
 // Particles and kernels added to a running simulation from Python.
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "../engine/load/document.hpp"
@@ -50,7 +51,8 @@ std::vector<T> column(py::handle obj, const std::string& what, std::size_t n) {
 
 std::size_t Simulation::add_particles(py::object positions, py::object velocities, py::object masses, py::object radii,
                                       py::object pinned, py::dict scalars) {
-  System& sys = *core_->system;
+  System& sys = idle();
+  BusyScope busy(*core_);
   ParticleStore& store = sys.store();
   const auto x = columns(positions, "positions", 0, false);
   const std::size_t n = x[0].size();
@@ -63,6 +65,8 @@ std::size_t Simulation::add_particles(py::object positions, py::object velocitie
     if (!store.has(Attr::Radius))
       throw Error("radii: this scene has no radius attribute (set [particles] radius or use a kernel that needs one)");
     r = column<double>(radii, "radii", n);
+    for (double ri : r)
+      if (!(ri > 0.0) || !std::isfinite(ri)) throw std::invalid_argument("radii: expected finite numbers > 0");
   }
   if (!pinned.is_none()) {
     if (!store.has(Attr::Pinned)) throw Error("pinned: this scene has no pinned attribute");
@@ -71,6 +75,10 @@ std::size_t Simulation::add_particles(py::object positions, py::object velocitie
   std::vector<std::pair<Attr, std::vector<double>>> extra;
   for (auto [key, value] : scalars) {
     const std::string name = py::str(key);
+    if (name == "mass" || name == "radius" || name == "pinned")
+      throw std::invalid_argument(name + ": pass it as " +
+                                  (name == "pinned" ? name : name + (name == "mass" ? "es" : "")) +
+                                  "=, which is checked");
     const std::optional<Attr> a = find_attribute(name);
     if (!a || attr_info(*a).components != 1 || attr_info(*a).type != AttrType::F64)
       throw std::invalid_argument(name + ": not a registered scalar attribute of doubles");
@@ -94,6 +102,11 @@ std::size_t Simulation::add_particles(py::object positions, py::object velocitie
   if (!m.empty())
     for (double mi : m)
       if (!(mi > 0.0) || !std::isfinite(mi)) throw std::invalid_argument("masses: expected finite numbers > 0");
+  // What append() would refuse, refused before a mass array is made for it.
+  for (const auto& cols : {x, v})
+    for (const auto& col : cols)
+      for (double value : col)
+        if (!std::isfinite(value)) throw std::invalid_argument("positions and velocities: expected finite numbers");
   py::gil_scoped_release release;
   if (new_masses) {
     // Masses of their own: the particles so far keep the uniform one.
@@ -105,6 +118,8 @@ std::size_t Simulation::add_particles(py::object positions, py::object velocitie
 }
 
 void Simulation::add_kernel(py::dict table) {
+  System& sys = idle();
+  BusyScope busy(*core_);
   toml::table doc = core_->doc;
   const std::size_t k = core_->scene.forces.size();
   toml::table force = to_table(table, core_->source, "forces[" + std::to_string(k) + "]");
@@ -116,18 +131,26 @@ void Simulation::add_kernel(py::dict table) {
     doc.insert_or_assign("forces", std::move(a));
   }
   SceneDesc scene = detail::read_scene_document(doc, core_->source);
-  BuildContext ctx{*core_->system, scene};
+  BuildContext ctx{sys, scene};
   std::unique_ptr<ForceKernel> kernel = scene.forces.back().build(ctx);
   {
     py::gil_scoped_release release;
-    core_->system->add_kernel(std::move(kernel));
+    sys.add_kernel(std::move(kernel));
+    // Neighbour search for it is planned now, so that a scene that cannot
+    // serve it says so here rather than at the next step.
+    try {
+      sys.prepare_neighbors();
+    } catch (const std::invalid_argument& e) {
+      throw SceneError(core_->source + ": forces[" + std::to_string(k) + "]: " + e.what());
+    }
   }
   core_->doc = std::move(doc);
   core_->scene = std::move(scene);
 }
 
 void Simulation::add_callback(py::function f, bool accelerations, std::string name) {
-  core_->system->add_kernel(std::make_unique<CallbackForce>(std::move(f), accelerations, std::move(name)));
+  System& sys = idle();
+  sys.add_kernel(std::make_unique<CallbackForce>(std::move(f), accelerations, std::move(name)));
 }
 
 }  // namespace partix::python

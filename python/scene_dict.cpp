@@ -27,11 +27,18 @@ py::object plain(py::handle v) {
   return py::reinterpret_borrow<py::object>(v);
 }
 
-toml::array to_array(py::handle seq, const std::string& source, const std::string& path);
+// As deep as a scene file may nest (the loader's check_nesting): a dict
+// that contains itself stops here instead of exhausting the stack.
+constexpr int kMaxDepth = 64;
+
+toml::array to_array(py::handle seq, const std::string& source, const std::string& path, int depth);
+toml::table to_table_at(py::handle mapping, const std::string& source, const std::string& path, int depth);
 
 // Calls sink with the TOML value of v.
 template <class Sink>
-void convert(py::handle raw, const std::string& source, const std::string& path, Sink&& sink) {
+void convert(py::handle raw, const std::string& source, const std::string& path, int depth, Sink&& sink) {
+  if (depth > kMaxDepth)
+    refuse(source, path, "nested deeper than " + std::to_string(kMaxDepth) + " (a dict or list that contains itself?)");
   const py::object v = plain(raw);
   if (py::isinstance<py::bool_>(v)) return sink(v.cast<bool>());
   if (py::isinstance<py::int_>(v)) {
@@ -43,26 +50,24 @@ void convert(py::handle raw, const std::string& source, const std::string& path,
   }
   if (py::isinstance<py::float_>(v)) return sink(v.cast<double>());
   if (py::isinstance<py::str>(v)) return sink(v.cast<std::string>());
-  if (py::isinstance<py::dict>(v)) return sink(to_table(v, source, path));
-  if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) return sink(to_array(v, source, path));
+  if (py::isinstance<py::dict>(v)) return sink(to_table_at(v, source, path, depth + 1));
+  if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) return sink(to_array(v, source, path, depth + 1));
   refuse(source, path,
          "a " + std::string(py::str(py::type::handle_of(v).attr("__name__"))) +
              " is no scene value (expected a bool, int, float, str, list, tuple or dict)");
 }
 
-toml::array to_array(py::handle seq, const std::string& source, const std::string& path) {
+toml::array to_array(py::handle seq, const std::string& source, const std::string& path, int depth) {
   toml::array out;
   std::size_t k = 0;
   for (py::handle item : seq) {
-    convert(item, source, path + "[" + std::to_string(k++) + "]",
+    convert(item, source, path + "[" + std::to_string(k++) + "]", depth,
             [&](auto&& value) { out.push_back(std::forward<decltype(value)>(value)); });
   }
   return out;
 }
 
-}  // namespace
-
-toml::table to_table(py::handle mapping, const std::string& source, const std::string& path) {
+toml::table to_table_at(py::handle mapping, const std::string& source, const std::string& path, int depth) {
   if (!py::isinstance<py::dict>(mapping)) refuse(source, path.empty() ? "(scene)" : path, "expected a dict");
   toml::table out;
   for (auto [key, value] : py::reinterpret_borrow<py::dict>(mapping)) {
@@ -70,9 +75,15 @@ toml::table to_table(py::handle mapping, const std::string& source, const std::s
       refuse(source, join(path, py::repr(key)), "keys are strings, as in a scene file");
     const std::string k = key.cast<std::string>();
     const std::string at = join(path, k);
-    convert(value, source, at, [&](auto&& v) { out.insert_or_assign(k, std::forward<decltype(v)>(v)); });
+    convert(value, source, at, depth, [&](auto&& v) { out.insert_or_assign(k, std::forward<decltype(v)>(v)); });
   }
   return out;
+}
+
+}  // namespace
+
+toml::table to_table(py::handle mapping, const std::string& source, const std::string& path) {
+  return to_table_at(mapping, source, path, 0);
 }
 
 }  // namespace partix::python

@@ -1,5 +1,6 @@
 #include "simulation.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -13,11 +14,45 @@ namespace py = pybind11;
 
 namespace partix::python {
 
+namespace {
+
+// Of the first n values of each component block of the attributes: what
+// tells a host's write through a view (64-bit, about 1 ns per value).
+std::uint64_t fingerprint_of(const ParticleStore& s, const std::vector<Attr>& attrs) {
+  std::uint64_t h = 0x9e3779b97f4a7c15ull;
+  const std::size_t n = s.size();
+  for (Attr a : attrs) {
+    const AttrInfo& info = attr_info(a);
+    for (int c = 0; c < info.components; ++c) {
+      if (info.bytes_per_component() == 8) {
+        const auto* w = reinterpret_cast<const std::uint64_t*>(s.vec(a)) + static_cast<std::size_t>(c) * s.stride();
+        for (std::size_t i = 0; i < n; ++i) h = (h ^ w[i]) * 0x100000001b3ull + (h >> 29);
+      } else {
+        const std::uint8_t* b = s.flags(a) + static_cast<std::size_t>(c) * s.stride();
+        for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 0x100000001b3ull + (h >> 29);
+      }
+    }
+  }
+  return h;
+}
+
+}  // namespace
+
+BusyScope::BusyScope(Core& c) : core_(c) {
+  if (c.busy)
+    throw std::runtime_error(
+        "the simulation is busy: another thread is stepping it, or a Python force called it during its own step");
+  c.busy = true;
+}
+
 bool Lease::valid() const { return why().empty(); }
 
 std::string Lease::why() const {
   const std::shared_ptr<Core> core = core_.lock();
   if (!core) return "the simulation this view of '" + attribute_ + "' belongs to is gone";
+  if (core->busy)
+    return "the simulation is busy (stepping in another thread, or calling a Python force): this view of '" +
+           attribute_ + "' cannot be used until it returns";
   if (core->system->store().layout_version() != version_)
     return "this view of '" + attribute_ +
            "' is stale: the store moved its blocks since (a step commits into fresh blocks; growth, removal and "
@@ -46,16 +81,51 @@ void Simulation::build(int threads) {
   core_->system = build_system(core_->scene);
 }
 
+System& Simulation::idle() const {
+  if (core_->busy)
+    throw std::runtime_error(
+        "the simulation is busy: another thread is stepping it, or a Python force called it during its own step");
+  return *core_->system;
+}
+
+void Simulation::take_writes() {
+  Core& c = *core_;
+  const ParticleStore& store = c.system->store();
+  if (c.writable.empty() || c.written_version != store.layout_version()) {
+    c.writable.clear();  // those views are stale: nothing more can come through them
+    return;
+  }
+  if (fingerprint_of(store, c.writable) != c.fingerprint) c.system->state_changed();
+}
+
+void Simulation::refresh_fingerprint() {
+  Core& c = *core_;
+  const ParticleStore& store = c.system->store();
+  // Views that stayed valid (no block moved: simulation.rollback = false)
+  // see the engine's own writes; only a host's later writes should count.
+  if (!c.writable.empty() && c.written_version == store.layout_version())
+    c.fingerprint = fingerprint_of(store, c.writable);
+  else
+    c.writable.clear();
+}
+
 template <class Step>
 void Simulation::loop(Step&& one, std::int64_t most) {
-  System& sys = *core_->system;
+  idle();
+  BusyScope busy(*core_);
   std::int64_t done = 0;
   bool more = most > 0;
-  if (more && core_->written) {
+  if (!more) return;
+  {
     py::gil_scoped_release release;
-    sys.state_changed();
+    take_writes();
   }
-  core_->written = false;
+  // However the loop ends (a signal, an error), the fingerprint is of the
+  // state left behind.
+  struct Refresh {
+    Simulation& s;
+    ~Refresh() { s.refresh_fingerprint(); }
+  } refresh{*this};
   while (more) {
     {
       // Python threads (and the callback kernel) run while C++ steps.
@@ -84,7 +154,7 @@ void Simulation::loop(Step&& one, std::int64_t most) {
 
 void Simulation::step(std::int64_t n) {
   if (n < 0) throw std::invalid_argument("step: n must be >= 0, not " + std::to_string(n));
-  System& sys = *core_->system;
+  System& sys = idle();
   loop(
       [&] {
         sys.step();
@@ -94,7 +164,7 @@ void Simulation::step(std::int64_t n) {
 }
 
 void Simulation::run_until(double t) {
-  System& sys = *core_->system;
+  System& sys = idle();
   if (!std::isfinite(t) || !(t > sys.time()))
     throw std::invalid_argument("run_until: t must be finite and after the current time " + std::to_string(sys.time()));
   loop(
@@ -115,27 +185,31 @@ void Simulation::run() {
 
 void Simulation::set_dt(double dt) {
   if (!std::isfinite(dt) || !(dt > 0.0)) throw std::invalid_argument("dt: expected a finite number > 0");
-  core_->system->set_dt(dt);
+  idle().set_dt(dt);
 }
 
 std::vector<std::string> Simulation::attributes() const {
   std::vector<std::string> out;
-  for (Attr a : core_->system->store().attributes()) out.emplace_back(attr_info(a).name);
+  for (Attr a : idle().store().attributes()) out.emplace_back(attr_info(a).name);
   return out;
 }
 
 std::vector<std::string> Simulation::kernel_names() const {
   std::vector<std::string> out;
-  for (const auto& k : core_->system->kernels()) out.emplace_back(k->name());
+  for (const auto& k : idle().kernels()) out.emplace_back(k->name());
   return out;
 }
 
-py::dict Simulation::diagnostics() const {
+py::dict Simulation::diagnostics() {
+  System& sys = idle();
+  BusyScope busy(*core_);
   Diagnostics d;
   {
     // The potential may walk a tree or call a Python kernel from a worker.
     py::gil_scoped_release release;
-    d = core_->system->diagnostics();
+    take_writes();
+    d = sys.diagnostics();
+    refresh_fingerprint();
   }
   py::dict out;
   out["step"] = d.step;
@@ -150,10 +224,23 @@ py::dict Simulation::diagnostics() const {
   return out;
 }
 
+py::dict Simulation::counters() const {
+  const StepCounters c = idle().counters();
+  py::dict out;
+  out["accepted"] = c.accepted;
+  out["rejected"] = c.rejected;
+  out["evaluations"] = c.evaluations;
+  out["jacobian_products"] = c.jacobian_products;
+  out["newton_iterations"] = c.newton_iterations;
+  out["cg_iterations"] = c.cg_iterations;
+  out["cg_unconverged"] = c.cg_unconverged;
+  return out;
+}
+
 py::array Simulation::view(const std::string& name) {
   const std::optional<Attr> a = find_attribute(name);
   if (!a) throw std::invalid_argument("no attribute '" + name + "' is registered");
-  ParticleStore& store = core_->system->store();
+  ParticleStore& store = idle().store();
   if (!store.has(*a)) {
     std::string have;
     for (const std::string& s : attributes()) have += (have.empty() ? "" : ", ") + s;
@@ -178,8 +265,19 @@ py::array Simulation::view(const std::string& name) {
   py::array out(dtype, shape, strides, data, lease);
   if (!writable) {
     py::detail::array_proxy(out.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
-  } else {
-    core_->written = true;
+    return out;
+  }
+  Core& c = *core_;
+  if (c.written_version != store.layout_version()) c.writable.clear();
+  if (std::find(c.writable.begin(), c.writable.end(), *a) == c.writable.end()) {
+    BusyScope busy(c);
+    py::gil_scoped_release release;
+    // A write through an earlier view must not vanish into the new
+    // fingerprint: the system hears of it now.
+    if (!c.writable.empty()) take_writes();
+    c.writable.push_back(*a);
+    c.written_version = store.layout_version();
+    c.fingerprint = fingerprint_of(store, c.writable);
   }
   return out;
 }

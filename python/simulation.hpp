@@ -22,7 +22,27 @@ struct Core {
   std::string source;  ///< the file, or "scene dict"
   SceneDesc scene;
   std::unique_ptr<System> system;
-  bool written = false;  ///< a writable view was handed out since the last step
+  /// A call has released the GIL and is using the system: every other call
+  /// (another thread's, or a Python force's during the step) is refused.
+  bool busy = false;
+  /// Writable views handed out at layout `written_version`, and the
+  /// fingerprint of those attributes then (or after the last engine call):
+  /// a different one means the host wrote through a view.
+  std::vector<Attr> writable{};
+  std::uint64_t written_version = 0;
+  std::uint64_t fingerprint = 0;
+};
+
+/// Marks the core busy for a scope; throws when it already is.
+class BusyScope {
+ public:
+  explicit BusyScope(Core& c);
+  ~BusyScope() { core_.busy = false; }
+  BusyScope(const BusyScope&) = delete;
+  BusyScope& operator=(const BusyScope&) = delete;
+
+ private:
+  Core& core_;
 };
 
 /// What a view's array holds as its base: the block's owner (so the bytes
@@ -56,17 +76,19 @@ class Simulation {
   void run_until(double t);
   /// The scene's own length: `steps` steps, or up to `t_end`.
   void run();
-  double time() const { return core_->system->time(); }
-  std::int64_t step_index() const { return core_->system->step_index(); }
-  double dt() const { return core_->system->dt(); }
+  double time() const { return idle().time(); }
+  std::int64_t step_index() const { return idle().step_index(); }
+  double dt() const { return idle().dt(); }
   void set_dt(double dt);
-  std::size_t size() const { return core_->system->store().size(); }
-  double uniform_mass() const { return core_->system->store().uniform_mass(); }
+  std::size_t size() const { return idle().store().size(); }
+  double uniform_mass() const { return idle().store().uniform_mass(); }
   std::vector<std::string> attributes() const;
-  pybind11::dict diagnostics() const;
+  pybind11::dict diagnostics();
+  /// Steps accepted and rejected, derivative evaluations, solver iterations.
+  pybind11::dict counters() const;
   std::string name() const { return core_->scene.name; }
   std::vector<std::string> kernel_names() const;
-  std::vector<std::string> warnings() const { return core_->system->warnings(); }
+  std::vector<std::string> warnings() const { return idle().warnings(); }
 
   /// A NumPy array over attribute `name`'s block(s), no copy: (N, 3) for a
   /// 3-vector (strides 8 and 8 * stride: row i is particle i across the
@@ -82,6 +104,13 @@ class Simulation {
 
  private:
   void build(int threads);
+  /// The system, when no call is using it (else RuntimeError).
+  System& idle() const;
+  /// Before the engine uses the state: a write through a view since the
+  /// views were handed out tells the system (state_changed). After: the
+  /// fingerprint of what the engine itself wrote.
+  void take_writes();
+  void refresh_fingerprint();
   /// Signals are checked at least this often while stepping (seconds).
   static constexpr double kSignalPeriod = 0.02;
   template <class Step>

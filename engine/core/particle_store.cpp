@@ -23,7 +23,7 @@ std::size_t round_stride(std::size_t n) { return (n + kStrideQuantum - 1) / kStr
 template <class T, class Op>
 void rewrite_column(AlignedBuffer& col, AlignedBuffer& scratch, int comps, std::size_t stride, std::size_t size,
                     Op&& op) {
-  if (scratch.bytes() < col.bytes()) scratch.reset(col.bytes());
+  if (scratch.bytes() < col.bytes() || scratch.shared()) scratch.reset(col.bytes());
   for (int c = 0; c < comps; ++c) {
     const T* in = reinterpret_cast<const T*>(col.data()) + static_cast<std::size_t>(c) * stride;
     T* dst = reinterpret_cast<T*>(scratch.data()) + static_cast<std::size_t>(c) * stride;
@@ -245,7 +245,9 @@ void ParticleStore::restore_ids(std::uint64_t next) {
 
 double* ParticleStore::back(Attr a) {
   const int k = back_slot(a);
-  if (back_[k].bytes() != column(a).bytes()) back_[k].reset(column(a).bytes());
+  // A block a host still views (the one a committed step swapped out) is
+  // not written again: its bytes stay as the view last saw them.
+  if (back_[k].bytes() != column(a).bytes() || back_[k].shared()) back_[k].reset(column(a).bytes());
   return reinterpret_cast<double*>(back_[k].data());
 }
 

@@ -14,9 +14,13 @@ copies). A view is valid until the store moves its blocks, which every
 committed step does (it writes the new state into fresh blocks), as do
 adding, removing and reordering particles: using a stale view raises
 ``StaleViewError``. Take the array again after stepping; it costs nothing.
-A stale view never reads freed memory (it keeps its block alive), but arrays
-derived from it with NumPy calls that return plain ndarrays (``np.asarray``)
-are not checked.
+A stale view never reads freed or reused memory: it keeps its block, which
+the store then never writes again, so it reads the values of its time; plain
+arrays made from it (``np.asarray``) and its reading methods (``item``,
+``tobytes``) are not checked. Writes through valid views are noticed at the
+next step (a fingerprint of the viewed blocks), which then re-evaluates the
+forces. While a call runs with the GIL released (``step``, ``diagnostics``)
+every other call on the same simulation raises RuntimeError.
 """
 
 import numpy as _np
@@ -48,7 +52,9 @@ class ParticleView(_np.ndarray):
     are plain arrays (slices stay ParticleViews)."""
 
     def __array_finalize__(self, obj):
-        self._lease = getattr(obj, "_lease", None)
+        # Views of a view keep its lease; copies (astype, flatten, take...)
+        # own their data and can never go stale.
+        self._lease = None if self.flags.owndata else getattr(obj, "_lease", None)
 
     def _check(self):
         lease = self._lease
@@ -74,11 +80,16 @@ class ParticleView(_np.ndarray):
         out = kwargs.get("out")
         if out is not None:
             kwargs["out"] = _plain(out)
+        if "where" in kwargs:
+            kwargs["where"] = _plain(kwargs["where"])
         result = getattr(ufunc, method)(*inputs, **kwargs)
-        if out is not None:
-            # In place (x += 1): hand back the caller's own arrays.
-            return out[0] if len(out) == 1 else out
-        return result
+        if out is None:
+            return result
+        # In place (x += 1): hand back the caller's own arrays where given,
+        # the computed ones where not (np.modf(x, out=(a, None))).
+        if not isinstance(result, tuple):
+            return out[0] if out[0] is not None else result
+        return tuple(o if o is not None else r for o, r in zip(out, result))
 
     def __array_function__(self, func, types, args, kwargs):
         args = _plain(args)
@@ -105,6 +116,28 @@ class ParticleView(_np.ndarray):
     def __len__(self):
         self._check()
         return super().__len__()
+
+    # The methods that write in place check too (reading methods such as
+    # item() or tobytes() do not: a stale view reads the values of its time).
+    def fill(self, value):
+        self._check()
+        super().fill(value)
+
+    def sort(self, *args, **kwargs):
+        self._check()
+        super().sort(*args, **kwargs)
+
+    def partition(self, *args, **kwargs):
+        self._check()
+        super().partition(*args, **kwargs)
+
+    def put(self, *args, **kwargs):
+        self._check()
+        super().put(*args, **kwargs)
+
+    def itemset(self, *args):
+        self._check()
+        super().itemset(*args)
 
     def tolist(self):
         self._check()
@@ -196,7 +229,9 @@ class Simulation(_Simulation):
 
     def add_kernel(self, type, **keys):
         """Adds a built-in force kernel, as a [[forces]] table of the scene
-        file: sim.add_kernel("uniform_field", g=[0, 0, -9.81])."""
+        file: sim.add_kernel("uniform", g=[0, 0, -9.81]) (partix.kernel_types()
+        lists them). Checks of the whole scene count the particles the scene
+        places, not those added from Python."""
         table = {"type": type}
         table.update(keys)
         self._add_kernel(table)
@@ -206,5 +241,7 @@ class Simulation(_Simulation):
         copies of the state being evaluated, returning (N, 3) forces (divided
         by each particle's mass), or accelerations with accelerations=True.
         The slow path: one call per derivative evaluation, under the GIL, with
-        copies in and out; use it for what the engine lacks."""
+        copies in and out; use it for what the engine lacks. The simulation
+        holds the function where Python's garbage collector cannot see it: a
+        function that refers to its own simulation keeps both alive."""
         self._add_callback(function, bool(accelerations), str(name))

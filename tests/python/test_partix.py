@@ -370,3 +370,162 @@ def test_ctrl_c_returns_control_with_the_state_intact(how):
     assert e["step"] == done and e["n"] == 500
     sim.step(1)
     assert sim.step_index == done + 1
+
+
+# --- what a review found: concurrency, frozen stale blocks, writes noticed --
+
+
+def test_a_busy_simulation_refuses_other_calls():
+    sim = partix.Simulation(plummer(2000))
+    worker = threading.Thread(target=sim.step, args=(200,))
+    refused = 0
+    worker.start()
+    while worker.is_alive():
+        for call in (lambda: sim.add_particles(np.zeros((1, 3))), lambda: sim.positions, lambda: sim.time,
+                     lambda: sim.step(1), lambda: sim.diagnostics()):
+            try:
+                call()
+            except RuntimeError as e:
+                assert "busy" in str(e)
+                refused += 1
+        time.sleep(0.001)
+    worker.join()
+    assert sim.step_index == 200 and sim.n == 2000
+    assert refused > 0
+    # A view taken before, used during the step, raises too.
+    x = sim.positions
+    seen = []
+
+    def force(t, xs, vs):
+        for use in (lambda: x[0], lambda: sim.n):
+            try:
+                use()
+            except RuntimeError as e:
+                seen.append(str(e))
+        return np.zeros_like(xs)
+
+    sim.add_force(force)
+    sim.step(1)
+    assert len(seen) >= 2 and all("busy" in s for s in seen)
+
+
+def test_stale_blocks_are_frozen_not_reused():
+    sim = partix.Simulation(plummer(300))
+    plain = np.asarray(sim.positions)
+    before = plain.copy()
+    sim.step(3)  # the blocks swap each step: without care the third reuses the first
+    assert np.array_equal(plain, before)
+    assert not np.shares_memory(plain, sim.positions)
+    # Culling compacts every column through shared scratch blocks.
+    scene = falling(integrator="semi-implicit-euler")
+    scene["cull"] = {"bounds_min": [-1.0, -1.0, -1.0], "bounds_max": [1.0, 1.0, 1.0]}
+    sim = partix.Simulation(scene)
+    rng = np.random.default_rng(3)
+    v = np.zeros((100, 3))
+    v[::2, 0] = 1000.0  # half leave at the first step
+    sim.add_particles(rng.uniform(-0.5, 0.5, (100, 3)), v, masses=rng.uniform(1, 2, 100))
+    m_plain = np.asarray(sim.masses)
+    m_before = m_plain.copy()
+    sim.step(2)
+    assert sim.n == 50
+    ids = sim.ids.copy()
+    assert np.array_equal(ids, np.arange(1, 100, 2))
+    assert np.array_equal(m_plain, m_before)
+    m_plain.fill(0.0)  # an old block: nothing live changes
+    assert np.array_equal(sim.ids, ids) and np.array_equal(sim.masses, m_before[1::2])
+
+
+def test_writes_are_noticed_whenever_made():
+    def run(scene, write):
+        a = partix.Simulation(scene)
+        a.step(2)
+        write(a)
+        x0, v0 = a.positions.copy(), a.velocities.copy()
+        b = partix.Simulation(
+            {"simulation": dict(scene["simulation"]), "particles": {"mass": a.uniform_mass},
+             "forces": scene["forces"]})
+        b.add_particles(x0, v0)
+        a.step(4)
+        b.step(4)
+        return np.array_equal(bits(a.positions), bits(b.positions))
+
+    def after_step0(sim):
+        x = sim.positions
+        sim.step(0)
+        x[:] *= 1.2
+
+    def through_plain(sim):
+        np.asarray(sim.positions)[:] *= 1.2  # unchecked, but noticed
+
+    assert run(plummer(300, solver="direct"), after_step0)
+    assert run(plummer(300, solver="direct"), through_plain)
+    # Without rollback the blocks stay put: a view of before a step stays
+    # valid, and writes through it after the step count.
+    scene = plummer(300, solver="direct", rollback=False)
+    sim = partix.Simulation(scene)
+    x = sim.positions
+    sim.step(1)
+
+    def later(s):
+        x[:] *= 1.2
+
+    assert run(scene, later)
+
+
+def test_reading_views_costs_no_evaluations():
+    quiet, reader = partix.Simulation(plummer(500)), partix.Simulation(plummer(500))
+    for _ in range(10):
+        quiet.step()
+        reader.step()
+        reader.positions[:, 0].sum()
+        reader.velocities.max()
+    assert reader.counters()["evaluations"] == quiet.counters()["evaluations"] == 11
+    assert np.array_equal(bits(reader.positions), bits(quiet.positions))
+
+
+def test_masses_written_reach_the_potential():
+    sim = partix.Simulation(falling())
+    rng = np.random.default_rng(4)
+    sim.add_particles(rng.normal(size=(400, 3)), masses=np.full(400, 1.0 / 400))
+    sim.add_kernel("gravity", solver="barnes-hut", softening=0.05)
+    sim.step(1)
+    e0 = sim.diagnostics()["potential"]
+    sim.masses[:] *= 2.0
+    assert sim.diagnostics()["potential"] == pytest.approx(4.0 * e0, rel=1e-12)
+
+
+def test_copies_of_views_never_go_stale():
+    import copy
+    sim = partix.Simulation(plummer(100))
+    x = sim.positions
+    copies = [x.astype(np.float32), x.flatten(), x.reshape(-1), copy.copy(x), copy.deepcopy(x), x.take([1, 2], axis=0),
+              x.repeat(2, axis=0), x[:, 0].copy()]
+    a = np.empty(x.shape)
+    frac, whole = np.modf(x, out=(a, None))
+    assert frac is a and whole is not None and np.array_equal(whole + frac, np.asarray(x))
+    sim.step(1)
+    for c in copies:
+        assert np.all(np.isfinite(c))
+    with pytest.raises(partix.StaleViewError):
+        x.fill(0.0)
+    with pytest.raises(partix.StaleViewError):
+        x.sort(axis=0)
+
+
+def test_dicts_that_contain_themselves_and_bad_particle_keys():
+    d = {}
+    d["a"] = d
+    with pytest.raises(partix.SceneError, match="nested deeper"):
+        partix.Simulation({"simulation": d})
+    loop = []
+    loop.append(loop)
+    with pytest.raises(partix.SceneError, match="nested deeper"):
+        partix.Simulation({"output": {"times": loop}})
+    sim = partix.Simulation({"simulation": {"dt": 0.01}, "particles": {"radius": 0.1}})
+    with pytest.raises(ValueError, match="masses="):
+        sim.add_particles(np.zeros((1, 3)), mass=[-5.0])
+    with pytest.raises(ValueError, match="> 0"):
+        sim.add_particles(np.zeros((1, 3)), radii=[-0.1])
+    with pytest.raises(ValueError, match="finite"):
+        sim.add_particles(np.array([[np.nan, 0.0, 0.0]]), masses=[1.0])
+    assert sim.n == 0 and "mass" not in sim.attributes

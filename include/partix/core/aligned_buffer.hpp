@@ -48,6 +48,10 @@ class AlignedBuffer {
   /// An owner of the current bytes: they stay allocated while it lives,
   /// even after reset(), a swap or the buffer's end (null when empty).
   std::shared_ptr<const void> share() const { return data_; }
+  /// Someone else holds these bytes (a host's view of a block that the
+  /// store no longer uses): the store writes fresh ones instead of reusing
+  /// them, so a stale view keeps the values it had.
+  bool shared() const { return data_.use_count() > 1; }
   friend void swap(AlignedBuffer& a, AlignedBuffer& b) noexcept {
     std::swap(a.data_, b.data_);
     std::swap(a.bytes_, b.bytes_);

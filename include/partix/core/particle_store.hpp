@@ -91,9 +91,11 @@ class ParticleStore {
   AttrView<const double> positions() const { return view<double>(Attr::Position); }
   AttrView<const double> velocities() const { return view<double>(Attr::Velocity); }
   /// An owner that keeps attribute a's current block allocated after the
-  /// store lets it go (growth, swaps): what a host's zero-copy view (the
-  /// Python module's NumPy arrays) holds, so that a stale view reads old
-  /// values instead of freed memory. layout_version() tells it is stale.
+  /// store lets it go (growth, swaps, removal, reordering): what a host's
+  /// zero-copy view (the Python module's NumPy arrays) holds. While it
+  /// lives the store never writes that block again once it is no longer
+  /// current, so a stale view reads the values of its time, never freed or
+  /// reused memory. layout_version() tells that it is stale.
   std::shared_ptr<const void> share(Attr a) const { return column(a).share(); }
   /// Changes whenever a view's pointers or indices would go stale: growth,
   /// removal, reordering, a committed step's block swap.
