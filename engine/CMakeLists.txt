@@ -44,6 +44,7 @@ if(PARTIX_BUILD_CLI)
   file(GLOB _cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
   add_executable(partix_cli ${_cli_sources})
   set_target_properties(partix_cli PROPERTIES OUTPUT_NAME partix)
-  target_link_libraries(partix_cli PRIVATE partix_scene CLI11::CLI11 partix_flags)
+  # toml++ for the documents `partix scale` grows (engine/load/document.hpp).
+  target_link_libraries(partix_cli PRIVATE partix_scene tomlplusplus::tomlplusplus CLI11::CLI11 partix_flags)
   target_compile_definitions(partix_cli PRIVATE PARTIX_VERSION="${PROJECT_VERSION}")
 endif()

@@ -10,6 +10,7 @@ add_executable(partix_tests
   test_determinism.cpp
   test_scene_errors.cpp
   test_cli.cpp
+  test_scale.cpp
   test_hello.cpp
   test_gravity.cpp
   test_initial_conditions.cpp

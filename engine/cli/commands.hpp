@@ -53,7 +53,21 @@ struct RenderCommand {
   bool quiet = false;
 };
 
+/// `partix scale`: the scene at each thread count (strong scaling, or weak
+/// with the generators' counts grown in proportion).
+struct ScaleOptions {
+  std::string scene;
+  std::vector<std::string> sets;
+  std::vector<int> threads;
+  std::int64_t steps = 10;  ///< timed steps per thread count
+  std::int64_t warmup = 2;  ///< untimed steps first (trees, caches, thread start-up)
+  bool weak = false;
+  std::string out;
+  bool quiet = false;
+};
+
 int run(const RunOptions& o);
+int scale(const ScaleOptions& o);
 int render_command(const RenderCommand& c);
 /// Bad input only the whole scene shows (no particles, a clock that
 /// overflows, an initial state that is not finite): SceneError.

@@ -1,10 +1,12 @@
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <exception>
 #include <new>
+#include <thread>
 
 #include "commands.hpp"
 
@@ -71,6 +73,18 @@ int main_checked(int argc, char** argv) {
   resume->add_option("--checkpoint-every", resume_every, "steps between checkpoints, 0..1e12");
   resume->add_flag("--profile", resume_o.profile, "print time per phase and kernel, write DIR/profile.csv");
   resume->add_flag("--quiet", resume_o.quiet, "print nothing but errors");
+
+  partix::cli::ScaleOptions so;
+  std::string scale_threads, scale_steps, scale_warmup;
+  CLI::App* scale = app.add_subcommand("scale", "time a scene per phase and kernel at several thread counts");
+  scale->add_option("scene", so.scene, "scene file (TOML)")->required();
+  scale->add_option("--threads", scale_threads, "thread counts, comma-separated (default 1,2,4,...,cores)");
+  scale->add_option("--steps", scale_steps, "timed steps per thread count, 1..1e9 (default 10)");
+  scale->add_option("--warmup", scale_warmup, "untimed steps first, 0..1e9 (default 2)");
+  scale->add_flag("--weak", so.weak, "grow the generators' counts with the thread count (weak scaling)");
+  scale->add_option("--out", so.out, "folder for scaling.csv and scaling.png (default out/<name>-scaling)");
+  scale->add_option("--set", so.sets, "override a scene key: section.key=value")->take_all();
+  scale->add_flag("--quiet", so.quiet, "print the table and errors only");
 
   std::string scene;
   std::vector<std::string> sets;
@@ -143,6 +157,32 @@ int main_checked(int argc, char** argv) {
       return kExitScene;
     }
     return partix::cli::run(resume_o);
+  }
+  if (scale->parsed()) {
+    try {
+      if (scale_threads.empty()) {
+        // Powers of two up to the cores, and the cores themselves.
+        const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+        for (int t = 1; t < cores; t *= 2) so.threads.push_back(t);
+        so.threads.push_back(cores);
+      } else {
+        std::size_t at = 0;
+        while (at <= scale_threads.size()) {
+          const std::size_t comma = std::min(scale_threads.find(',', at), scale_threads.size());
+          const int t = static_cast<int>(parse_integer("--threads", scale_threads.substr(at, comma - at), 1, 4096));
+          if (!so.threads.empty() && t <= so.threads.back())
+            throw BadOption{"--threads: expected increasing counts, got \"" + scale_threads + "\""};
+          so.threads.push_back(t);
+          at = comma + 1;
+        }
+      }
+      if (!scale_steps.empty()) so.steps = parse_integer("--steps", scale_steps, 1, 1'000'000'000);
+      if (!scale_warmup.empty()) so.warmup = parse_integer("--warmup", scale_warmup, 0, 1'000'000'000);
+    } catch (const BadOption& e) {
+      std::fprintf(stderr, "error: %s\n", e.message.c_str());
+      return kExitScene;
+    }
+    return partix::cli::scale(so);
   }
   if (render->parsed()) {
     try {
