@@ -20,6 +20,7 @@ add_executable(partix_tests
   test_extreme.cpp
   test_integrator_scene_errors.cpp
   test_boids.cpp
+  test_couzin.cpp
   test_neighbors.cpp
   test_neighbors_system.cpp
   test_plugins.cpp
@@ -89,11 +90,12 @@ if(PARTIX_PYTHON)
   add_test(NAME python.pytest
     COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   add_test(NAME smoke.python_step COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/bench/python_step.py)
-  set_tests_properties(python.pytest smoke.python_step PROPERTIES
+  add_test(NAME smoke.couzin_sweep COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/bench/couzin_sweep.py)
+  set_tests_properties(python.pytest smoke.python_step smoke.couzin_sweep PROPERTIES
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PARTIX_SCENES=${PROJECT_SOURCE_DIR}/scenes;MPLBACKEND=Agg;PARTIX_BENCH_TINY=1"
     TIMEOUT 600)
   set_tests_properties(python.pytest PROPERTIES LABELS python)
-  set_tests_properties(smoke.python_step PROPERTIES LABELS bench)
+  set_tests_properties(smoke.python_step smoke.couzin_sweep PROPERTIES LABELS bench)
 endif()
 
 # HDF5 snapshots as other tools see them: h5py (layout, dtypes, values, bad

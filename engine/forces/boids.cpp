@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "partix/core/error.hpp"
 #include "partix/core/parallel.hpp"
 #include "partix/core/rng.hpp"
 #include "partix/plugin/registry.hpp"
@@ -56,6 +57,7 @@ std::string Boids::describe() const {
 void Boids::accumulate(const ForceState& s, double* a) const {
   const Neighbors* nb = s.neighbors;
   if (!nb || s.n() == 0) return;
+  if (d_.rules == FlockRules::Zones) return detail::zones_accumulate(d_, s, a);
   if (detail::boids_by_cells(d_, s, a)) return;  // metric neighbours on a dense grid
   const PointsView pts = s.points();
   const std::size_t st = s.stride();
@@ -101,6 +103,25 @@ bool Boids::constrain(ParticleStore& store, std::int64_t step, double /*dt*/) co
         const double cz = d_.dimensions == 2 ? 0.0 : rng.uniform(-1.0, 1.0), sz = std::sqrt(1.0 - cz * cz);
         u[0] = sz * std::cos(phi), u[1] = sz * std::sin(phi), u[2] = cz, speed = 1.0;
       }
+      if (d_.rules == FlockRules::Zones) {
+        // Couzin's constant speed, and his Gaussian error of the heading:
+        // a normal tangent offset of sd direction_noise (radians, for small
+        // values the angle turned), the heading renormalised.
+        double h[3] = {u[0] / speed, u[1] / speed, u[2] / speed};
+        if (d_.direction_noise > 0.0) {
+          const Vec3 n{h[0], h[1], h[2]};
+          Vec3 p =
+              d_.dimensions == 2 ? Vec3{-n.y, n.x, 0.0} : cross(n, std::abs(n.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0});
+          p = p * (1.0 / norm(p));
+          const Vec3 q = d_.dimensions == 2 ? Vec3{} : cross(n, p);
+          const double g1 = rng.normal() * d_.direction_noise, g2 = rng.normal() * d_.direction_noise;
+          Vec3 r = n + p * g1 + q * (d_.dimensions == 2 ? 0.0 : g2);
+          r = r * (1.0 / norm(r));
+          h[0] = r.x, h[1] = r.y, h[2] = r.z;
+        }
+        for (int c = 0; c < 3; ++c) v[c * st + i] = h[c] * d_.speed;
+        continue;
+      }
       if (d_.noise > 0.0) {
         // Vicsek noise: the heading turns by a random angle of at most
         // noise * pi (uniform over the cap in 3D); at noise 1 the new
@@ -143,9 +164,30 @@ void Boids::measures(const ForceState& s, std::vector<std::pair<std::string, dou
 
 namespace partix {
 
+namespace {
+
+// The zones' turn is one step of the paper's discrete update: new heading
+// from the state at t, then x += v dt, which is semi-implicit Euler.
+std::string zones_integrator_problem(const BoidsDesc& d, const std::string& integrator) {
+  if (d.rules != FlockRules::Zones || integrator == "semi-implicit-euler") return "";
+  return "rules = \"zones\" turns each heading once per step and then moves (Couzin et al.'s update, with the "
+         "step as their tau): simulation.integrator is '" +
+         integrator + "', expected \"semi-implicit-euler\"";
+}
+
+}  // namespace
+
+void BoidsDesc::check(const SceneDesc& s, Keys& k) const {
+  if (const std::string e = zones_integrator_problem(*this, s.system.integrator); !e.empty()) k.fail("rules", e);
+}
+
 std::unique_ptr<ForceKernel> BoidsDesc::build(BuildContext& c) const {
+  // A C++ host reaches this without the loader's check().
+  if (const std::string e = zones_integrator_problem(*this, c.scene.system.integrator); !e.empty()) throw SceneError(e);
   BoidsDesc d = *this;
   d.seed = c.scene.system.seed;
+  d.tau = c.scene.system.dt;
+  if (d.rules == FlockRules::Zones) d.min_speed = d.max_speed = d.speed;
   return std::make_unique<Boids>(d);
 }
 
@@ -172,7 +214,17 @@ PARTIX_PLUGIN(kernel_boids) {
                         {"box_min", "[0, 0, 0]", "length", "periodic box or walls: lower corner"},
                         {"box_max", "[10, 10, 10]", "length", "upper corner; periodic: at least 2 radius per axis"},
                         {"wall_margin", "1", "length", "soft walls push back within this distance, >= 0"},
-                        {"wall_strength", "20", "1/time^2", "push per unit depth, >= 0"}}},
+                        {"wall_strength", "20", "1/time^2", "push per unit depth, >= 0"},
+                        {"rules", "\"reynolds\"", "",
+                         "\"reynolds\" (separation, alignment, cohesion) or \"zones\" (Couzin et al. 2002)"},
+                        {"repulsion_radius", "1", "length", "zones: turn away from neighbours within this, > 0"},
+                        {"orientation_radius", "3", "length",
+                         "zones: align with neighbours within this, in [repulsion_radius, radius]; beyond, up to "
+                         "radius, attraction"},
+                        {"turn_rate", "40", "degrees/time", "zones: the most a heading turns per time, > 0"},
+                        {"speed", "3", "length/time", "zones: the constant speed, > 0"},
+                        {"direction_noise", "0.05", "radians",
+                         "zones: sd of the heading's Gaussian error each step, in [0, 1]"}}},
        .read = [](Keys& r, const SceneDesc&) -> ForceDesc {
          BoidsDesc d;
          d.radius = r.number("radius", d.radius, kPositive);
@@ -205,6 +257,30 @@ PARTIX_PLUGIN(kernel_boids) {
                r.fail("box_max", "a periodic box must be at least twice the interaction radius along every axis");
          d.wall_margin = r.number("wall_margin", d.wall_margin, kNonNegative);
          d.wall_strength = r.number("wall_strength", d.wall_strength, kNonNegative);
+         const bool zones = r.choice("rules", "reynolds", {"reynolds", "zones"}) == "zones";
+         // Each rule set's own keys are refused under the other, so that
+         // none is silently ignored.
+         static const std::vector<const char*> reynolds_only{"separation_radius", "separation", "alignment", "cohesion",
+                                                             "max_force",         "min_speed",  "max_speed", "noise"};
+         static const std::vector<const char*> zones_only{"repulsion_radius", "orientation_radius", "turn_rate",
+                                                          "speed", "direction_noise"};
+         for (const char* key : zones ? reynolds_only : zones_only)
+           if (r.kind(key) != KeyKind::Absent)
+             r.fail(key, zones ? "applies to rules = \"reynolds\"; rules = \"zones\" moves at `speed` and turns at "
+                                 "`turn_rate`"
+                               : "applies to rules = \"zones\"");
+         if (zones) {
+           if (d.topological > 0) r.fail("topological", "rules = \"zones\" takes neighbours within radius only");
+           d.rules = FlockRules::Zones;
+           d.repulsion_radius =
+               r.number("repulsion_radius", std::min(d.repulsion_radius, d.radius), Range{0.0, d.radius, true, false});
+           d.orientation_radius =
+               r.number("orientation_radius", std::clamp(d.orientation_radius, d.repulsion_radius, d.radius),
+                        Range{d.repulsion_radius, d.radius, false, false});
+           d.turn_rate = r.number("turn_rate", 40.0, kPositive) * std::numbers::pi / 180.0;
+           d.speed = r.number("speed", d.speed, kPositive);
+           d.direction_noise = r.number("direction_noise", d.direction_noise, kUnit);
+         }
          return d;
        }});
 }

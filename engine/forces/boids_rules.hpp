@@ -175,5 +175,7 @@ void sum_candidates(const RuleParams& p, const double xi[3], const double vi[3],
 }
 
 bool boids_by_cells(const BoidsDesc& d, const ForceState& s, double* a);
+/// The zone model (BoidsDesc::rules = Zones): adds each agent's turn.
+void zones_accumulate(const BoidsDesc& d, const ForceState& s, double* a);
 
 }  // namespace partix::detail

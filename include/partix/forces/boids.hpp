@@ -3,8 +3,10 @@
 /// Reynolds' boids: separation, alignment and cohesion from the neighbours
 /// within a radius (or the k nearest), with a field of view, a steering
 /// limit, speed bounds, optional Vicsek-style heading noise, and periodic,
-/// soft-walled or open worlds, in 2D or 3D. Uniform mass: a flock allocates
-/// no mass array.
+/// soft-walled or open worlds, in 2D or 3D. Or, as a second rule set, the
+/// zone model of Couzin et al. (2002): repulsion, orientation and attraction
+/// zones, a blind angle behind, constant speed and a maximum turning rate.
+/// Uniform mass: a flock allocates no mass array.
 #include <cstdint>
 
 #include "partix/core/vec3.hpp"
@@ -14,6 +16,9 @@
 namespace partix {
 
 enum class FlockBoundary : std::uint8_t { Periodic, Walls, Open };
+/// Reynolds: weighted steering sums. Zones: Couzin, Krause, James, Ruxton &
+/// Franks (2002), J. theor. Biol. 218, 1-11.
+enum class FlockRules : std::uint8_t { Reynolds, Zones };
 
 struct BoidsDesc {
   static constexpr std::string_view kType = "boids";
@@ -35,7 +40,20 @@ struct BoidsDesc {
   double wall_margin = 1.0;     ///< soft walls push back within this distance, length
   double wall_strength = 20.0;  ///< push per unit depth, 1/time^2
   std::uint64_t seed = 1;       ///< noise stream (set to the scene's seed when built from a scene)
+  FlockRules rules = FlockRules::Reynolds;
+  /// Zones: an agent turns away from neighbours within repulsion_radius
+  /// (and heeds nothing else); otherwise it aligns with those within
+  /// orientation_radius and moves toward those within `radius` (the zone of
+  /// attraction), averaging the two unit directions. fov_cos is the blind
+  /// angle (Couzin's field of perception is twice its half-angle).
+  double repulsion_radius = 1.0;          ///< length
+  double orientation_radius = 3.0;        ///< length, >= repulsion_radius and <= radius
+  double turn_rate = 0.6981317007977318;  ///< most turning per time, rad/time (40 degrees/s)
+  double speed = 3.0;                     ///< the constant speed, length/time
+  double direction_noise = 0.05;          ///< sd of the Gaussian turn of the heading each step, rad
+  double tau = 0.1;  ///< the time step the turning is applied over (the scene's dt when built from a scene)
   std::unique_ptr<ForceKernel> build(BuildContext& c) const;
+  void check(const SceneDesc& s, Keys& k) const;
 };
 
 class Boids final : public ForceKernel {
