@@ -20,6 +20,16 @@ namespace {
 // well above TBB's cost and still thousands of tasks at N = 1e6.
 constexpr std::size_t kBoidGrain = 256;
 
+// Two unit vectors completing the unit n to an orthonormal basis, without
+// a square root or a branch on n's direction (Duff et al. 2017, "Building
+// an Orthonormal Basis, Revisited", JCGT 6(1)).
+void tangent_basis(const Vec3& n, Vec3& p, Vec3& q) {
+  const double sign = std::copysign(1.0, n.z);
+  const double a = -1.0 / (sign + n.z), b = n.x * n.y * a;
+  p = {1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x};
+  q = {b, sign + n.y * n.y * a, -n.y};
+}
+
 }  // namespace
 
 PeriodicBox Boids::box() const {
@@ -91,6 +101,7 @@ bool Boids::constrain(ParticleStore& store, std::int64_t step, double /*dt*/) co
   double* v = store.vec(Attr::Velocity);
   const std::uint64_t* ids = store.ids();
   const double turn = d_.noise * std::numbers::pi;
+  const double cos_turn = std::cos(turn);
   parallel_for(store.size(), kElementGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
       double u[3] = {v[i], v[st + i], d_.dimensions == 2 ? 0.0 : v[2 * st + i]};
@@ -110,10 +121,11 @@ bool Boids::constrain(ParticleStore& store, std::int64_t step, double /*dt*/) co
         double h[3] = {u[0] / speed, u[1] / speed, u[2] / speed};
         if (d_.direction_noise > 0.0) {
           const Vec3 n{h[0], h[1], h[2]};
-          Vec3 p =
-              d_.dimensions == 2 ? Vec3{-n.y, n.x, 0.0} : cross(n, std::abs(n.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0});
-          p = p * (1.0 / norm(p));
-          const Vec3 q = d_.dimensions == 2 ? Vec3{} : cross(n, p);
+          Vec3 p{-n.y, n.x, 0.0}, q{};
+          if (d_.dimensions == 2)
+            p = p * (1.0 / norm(p));
+          else
+            tangent_basis(n, p, q);
           const double g1 = rng.normal() * d_.direction_noise, g2 = rng.normal() * d_.direction_noise;
           Vec3 r = n + p * g1 + q * (d_.dimensions == 2 ? 0.0 : g2);
           r = r * (1.0 / norm(r));
@@ -132,14 +144,20 @@ bool Boids::constrain(ParticleStore& store, std::int64_t step, double /*dt*/) co
           const double hx = c * h[0] - sn * h[1], hy = sn * h[0] + c * h[1];
           h[0] = hx, h[1] = hy;
         } else {
-          const double ct = 1.0 - rng.uniform() * (1.0 - std::cos(turn)), stt = std::sqrt(std::max(0.0, 1.0 - ct * ct));
-          const double phi = 2.0 * std::numbers::pi * rng.uniform();
+          // cos(angle) uniform in [cos(turn), 1] is uniform over the cap;
+          // the azimuth's direction is a point of the unit disk drawn by
+          // rejection (no sine or cosine: this loop is the step's second
+          // largest cost after the rules).
+          const double ct = 1.0 - rng.uniform() * (1.0 - cos_turn), stt = std::sqrt(std::max(0.0, 1.0 - ct * ct));
+          double da = 0.0, db = 0.0, r2 = 0.0;
+          do {
+            da = rng.uniform(-1.0, 1.0), db = rng.uniform(-1.0, 1.0), r2 = da * da + db * db;
+          } while (r2 > 1.0 || r2 == 0.0);
+          const double k = stt / std::sqrt(r2);
           const Vec3 n{h[0], h[1], h[2]};
-          const Vec3 helper = std::abs(n.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
-          Vec3 p = cross(n, helper);
-          p = p * (1.0 / norm(p));
-          const Vec3 q = cross(n, p);
-          const Vec3 r = n * ct + p * (stt * std::cos(phi)) + q * (stt * std::sin(phi));
+          Vec3 p, q;
+          tangent_basis(n, p, q);
+          const Vec3 r = n * ct + p * (k * da) + q * (k * db);
           h[0] = r.x, h[1] = r.y, h[2] = r.z;
         }
         for (int c = 0; c < 3; ++c) u[c] = h[c] * speed;
