@@ -36,7 +36,9 @@ def state(p, m):
 
 
 def run(delta_o, seed, steps):
-    sim = partix.Simulation(SCENE, set=[f"forces.0.orientation_radius={1.0 + delta_o}", f"simulation.seed={seed}",
+    # The zone of attraction stays 12 wide beyond the zone of orientation.
+    sim = partix.Simulation(SCENE, set=[f"forces.0.orientation_radius={1.0 + delta_o}",
+                                        f"forces.0.radius={1.0 + delta_o + 12.0}", f"simulation.seed={seed}",
                                         f"simulation.steps={steps}"])
     pol, mill = [], []
     for k in range(steps // 10):

@@ -58,12 +58,14 @@ TEST(Couzin, AttractionTurnsAtMostTheTurningRate) {
 }
 
 TEST(Couzin, ASmallerTurnThanTheLimitIsTakenWhole) {
-  // Agent 1 in agent 0's zone of orientation, 2 degrees off: agent 0 takes
-  // its heading exactly.
+  // Agent 1 in agent 0's zone of orientation, 2 degrees off. The paper's
+  // orientation sum counts the agent's own heading (eq. 2, j = 1..n_o), so
+  // the desired direction is the bisector, 1 degree off, under the 4 degree
+  // limit: agent 0 takes it exactly.
   const Vec3 h1{3 * std::cos(2 * kDeg), 3 * std::sin(2 * kDeg), 0};
   auto sys = build_system(bodies(zones(), {{{0, 0, 0}, {3, 0, 0}}, {{1.5, 0, 0}, h1}}));
   sys->step();
-  expect_velocity(*sys, 0, h1);
+  expect_velocity(*sys, 0, {3 * std::cos(1 * kDeg), 3 * std::sin(1 * kDeg), 0});
 }
 
 TEST(Couzin, RepulsionOverridesOrientationAndAttraction) {
@@ -121,7 +123,7 @@ std::pair<double, double> steady_order(const std::vector<std::string>& sets) {
 
 TEST(Couzin, TheMillSceneSettlesIntoATorus) {
   // Couzin et al.'s torus: a narrow zone of orientation, a wide one of
-  // attraction. Measured: milling 0.86, polarisation 0.10.
+  // attraction. Measured: milling 0.89, polarisation 0.10 (4 seeds).
   const auto [pol, mill] = steady_order({});
   EXPECT_GT(mill, 0.5);
   EXPECT_LT(pol, 0.2);
@@ -129,16 +131,16 @@ TEST(Couzin, TheMillSceneSettlesIntoATorus) {
 
 TEST(Couzin, WideningTheOrientationZoneGivesThePapersPhases) {
   // No zone of orientation: a swarm, neither polarised nor milling.
-  const auto [swarm_p, swarm_m] = steady_order({"forces.0.orientation_radius=1.0"});
+  const auto [swarm_p, swarm_m] = steady_order({"forces.0.orientation_radius=1.0", "forces.0.radius=13.0"});
   EXPECT_LT(swarm_p, 0.3);
   EXPECT_LT(swarm_m, 0.3);
-  // Delta r_o = 6: dynamic parallel (polarised, with turns: ~0.84).
-  const auto [dyn_p, dyn_m] = steady_order({"forces.0.orientation_radius=7.0"});
+  // Delta r_o = 4: dynamic parallel (polarised, with turns: ~0.90).
+  const auto [dyn_p, dyn_m] = steady_order({"forces.0.orientation_radius=5.0", "forces.0.radius=17.0"});
   EXPECT_GT(dyn_p, 0.6);
   EXPECT_LT(dyn_p, 0.95);
   EXPECT_LT(dyn_m, 0.2);
   // Delta r_o = 13: highly parallel.
-  const auto [par_p, par_m] = steady_order({"forces.0.orientation_radius=14.0"});
+  const auto [par_p, par_m] = steady_order({"forces.0.orientation_radius=14.0", "forces.0.radius=26.0"});
   EXPECT_GT(par_p, 0.95);
   EXPECT_LT(par_m, 0.2);
 }

@@ -2,9 +2,9 @@
 // counts, strong and weak, and its refusals.
 #include <gtest/gtest.h>
 
+#include <oneapi/tbb/info.h>
 #include <cmath>
 #include <sstream>
-#include <thread>
 #include <vector>
 
 #include "cli_util.hpp"
@@ -120,7 +120,7 @@ TEST(Scale, WeakScalingGrowsTheCounts) {
 }
 
 TEST(Scale, MarksOversubscribedCounts) {
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int cores = oneapi::tbb::info::default_concurrency();
   const fs::path out = scratch("scale_over");
   const auto r = run_cli("scale " + shipped_scene("flock") + " --threads 1," + std::to_string(cores + 1) + " --out " +
                          out.string() + kSmallFlock);

@@ -1,3 +1,4 @@
+#include <oneapi/tbb/info.h>
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -6,7 +7,6 @@
 #include <cstdio>
 #include <exception>
 #include <new>
-#include <thread>
 
 #include "commands.hpp"
 
@@ -162,7 +162,8 @@ int main_checked(int argc, char** argv) {
     try {
       if (scale_threads.empty()) {
         // Powers of two up to the cores, and the cores themselves.
-        const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+        // TBB's count: the cores this process may use (pinning respected).
+        const int cores = std::max(1, oneapi::tbb::info::default_concurrency());
         for (int t = 1; t < cores; t *= 2) so.threads.push_back(t);
         so.threads.push_back(cores);
       } else {

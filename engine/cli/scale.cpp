@@ -99,10 +99,19 @@ int scale(const ScaleOptions& o) {
   // Counts above the cores are allowed here (marked oversubscribed).
   oneapi::tbb::global_control limit(oneapi::tbb::global_control::max_allowed_parallelism,
                                     static_cast<std::size_t>(most));
-  std::string name;
+  std::string name, dir;
   try {
     const toml::table doc = detail::scene_document(o.scene, o.sets);
     name = detail::read_scene_document(doc, o.scene).name;
+    dir = o.out.empty() ? "out/" + name + "-scaling" : o.out;
+    // The folder before the measuring, so that a bad one costs no run.
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec || !std::filesystem::is_directory(dir)) {
+      std::fprintf(stderr, "error: %s: cannot create the output folder (%s)\n", dir.c_str(),
+                   ec ? ec.message().c_str() : "not a directory");
+      return kExitOutput;
+    }
     for (int t : o.threads) {
       if (!o.quiet) std::fprintf(stderr, "partix scale: %d thread%s ...\n", t, t == 1 ? "" : "s");
       runs.push_back(measure(o.weak ? grown(doc, t, o.threads.front(), o.scene) : doc, o, t));
@@ -118,8 +127,9 @@ int scale(const ScaleOptions& o) {
     return kExitNonFinite;
   }
 
-  // Speed-up against the first count's time for the same part; weak
-  // scaling's efficiency is t(first) / t(T) (the work grew with T).
+  // Speed-up against the first count's time for the same part. Weak
+  // scaling grows the work by w = N(T) / N(first) (the measured counts:
+  // integer counts round), so its scaled speed-up is w t(first) / t(T).
   const Measured& base = runs.front();
   std::string csv = "threads,n,part,seconds_per_step,speedup,efficiency,serial_fraction,oversubscribed\n";
   std::printf("%-8s %-10s %-24s %14s %9s %11s %8s\n", "threads", "N", "part", "s/step", "speed-up", "efficiency",
@@ -130,11 +140,12 @@ int scale(const ScaleOptions& o) {
   int small = 0;  // rows under 0.1% of a step: in the file, not the table
   for (const Measured& m : runs) {
     const double ideal = static_cast<double>(m.threads) / static_cast<double>(base.threads);
+    const double grown = static_cast<double>(m.n) / static_cast<double>(base.n);
     for (const Part& p : m.parts) {
       const Part* b = find(base, p.name);
-      const double ratio = b ? b->seconds / p.seconds : 0.0;
-      const double speedup = o.weak ? ratio * ideal : ratio;
-      const double efficiency = o.weak ? ratio : ratio / ideal;
+      const double ratio = b ? b->seconds / p.seconds : std::numeric_limits<double>::quiet_NaN();
+      const double speedup = o.weak ? ratio * grown : ratio;
+      const double efficiency = speedup / ideal;
       // The serial fraction that explains the speed-up: Amdahl's law
       // (strong) or Gustafson's (weak); none at the first count.
       const double serial = ideal <= 1.0 ? std::numeric_limits<double>::quiet_NaN()
@@ -172,9 +183,9 @@ int scale(const ScaleOptions& o) {
     if (n == "step" || (b && b->seconds > 0.02 * base.parts.front().seconds)) shown.push_back(n);
     if (shown.size() == 8) break;
   }
-  const std::string x_label =
-      most > cores ? "threads (above " + std::to_string(cores) + ": more than the cores, oversubscribed)" : "threads";
-  ChartPanel sp{o.weak ? "scaled speed-up (weak), N = " + std::to_string(base.n) + " per thread"
+  const std::string x_label = most > cores ? "threads (over " + std::to_string(cores) + ": oversubscribed)" : "threads";
+  ChartPanel sp{o.weak ? "scaled speed-up (weak), N = " + std::to_string(base.n) + " at " +
+                             std::to_string(base.threads) + " grown with the threads"
                        : "speed-up (strong), N = " + std::to_string(base.n),
                 x_label,
                 "speed-up",
@@ -206,9 +217,7 @@ int scale(const ScaleOptions& o) {
     sp.series.push_back(s);
     ef.series.push_back(e);
   }
-  const std::string dir = o.out.empty() ? "out/" + name + "-scaling" : o.out;
   try {
-    std::filesystem::create_directories(dir);
     write_file_whole(dir + "/scaling.csv", csv);
     write_png(line_chart({sp, ef}, 1400, 560), dir + "/scaling.png");
   } catch (const std::exception& e) {

@@ -48,8 +48,24 @@ KernelNeeds Boids::needs() const {
   return k;
 }
 
+Boids::Boids(const BoidsDesc& d) : d_(d) {
+  // The zones move at one speed (a C++ host may not have set the bounds).
+  if (d_.rules == FlockRules::Zones) d_.min_speed = d_.max_speed = d_.speed;
+}
+
 std::string Boids::describe() const {
   char buf[256];
+  if (d_.rules == FlockRules::Zones) {
+    std::snprintf(buf, sizeof buf,
+                  "boids (Couzin zones): %dD, repulsion r %g, orientation r %g, attraction r %g, fov cos %g, turn rate "
+                  "%g rad/time over tau %g, speed %g, direction noise sd %g rad, %s",
+                  d_.dimensions, d_.repulsion_radius, d_.orientation_radius, d_.radius, d_.fov_cos, d_.turn_rate,
+                  d_.tau, d_.speed, d_.direction_noise,
+                  d_.boundary == FlockBoundary::Periodic ? "periodic box"
+                  : d_.boundary == FlockBoundary::Walls  ? "soft walls"
+                                                         : "open space");
+    return buf;
+  }
   std::snprintf(buf, sizeof buf,
                 "boids: %dD, %s neighbours, weights separation %g (r %g) alignment %g cohesion %g, fov cos %g, "
                 "max force %g, speed [%g, %g], noise %g, %s",
@@ -115,23 +131,9 @@ bool Boids::constrain(ParticleStore& store, std::int64_t step, double /*dt*/) co
         u[0] = sz * std::cos(phi), u[1] = sz * std::sin(phi), u[2] = cz, speed = 1.0;
       }
       if (d_.rules == FlockRules::Zones) {
-        // Couzin's constant speed, and his Gaussian error of the heading:
-        // a normal tangent offset of sd direction_noise (radians, for small
-        // values the angle turned), the heading renormalised.
-        double h[3] = {u[0] / speed, u[1] / speed, u[2] / speed};
-        if (d_.direction_noise > 0.0) {
-          const Vec3 n{h[0], h[1], h[2]};
-          Vec3 p{-n.y, n.x, 0.0}, q{};
-          if (d_.dimensions == 2)
-            p = p * (1.0 / norm(p));
-          else
-            tangent_basis(n, p, q);
-          const double g1 = rng.normal() * d_.direction_noise, g2 = rng.normal() * d_.direction_noise;
-          Vec3 r = n + p * g1 + q * (d_.dimensions == 2 ? 0.0 : g2);
-          r = r * (1.0 / norm(r));
-          h[0] = r.x, h[1] = r.y, h[2] = r.z;
-        }
-        for (int c = 0; c < 3; ++c) v[c * st + i] = h[c] * d_.speed;
+        // Couzin's constant speed (the heading's error was drawn with the
+        // turn, in the kernel).
+        for (int c = 0; c < 3; ++c) v[c * st + i] = u[c] * (d_.speed / speed);
         continue;
       }
       if (d_.noise > 0.0) {
@@ -205,7 +207,6 @@ std::unique_ptr<ForceKernel> BoidsDesc::build(BuildContext& c) const {
   BoidsDesc d = *this;
   d.seed = c.scene.system.seed;
   d.tau = c.scene.system.dt;
-  if (d.rules == FlockRules::Zones) d.min_speed = d.max_speed = d.speed;
   return std::make_unique<Boids>(d);
 }
 
@@ -214,35 +215,37 @@ std::unique_ptr<ForceKernel> BoidsDesc::build(BuildContext& c) const {
 PARTIX_PLUGIN(kernel_boids) {
   using namespace partix;
   registry.kernels.add(
-      {.doc = {.name = "boids",
-               .summary = "Reynolds' boids: separation, alignment, cohesion, field of view, speed bounds, Vicsek noise",
-               .keys = {{"radius", "1", "length", "interaction radius of alignment and cohesion, > 0"},
-                        {"separation_radius", "min(0.3, radius)", "length", "separation acts within this, <= radius"},
-                        {"separation", "1.5", "length^2/time^2", "weight of separation (sum of -d/|d|^2), >= 0"},
-                        {"alignment", "1", "1/time", "weight of alignment (mean neighbour velocity - own), >= 0"},
-                        {"cohesion", "1", "1/time^2", "weight of cohesion (offset to the neighbours' centre), >= 0"},
-                        {"fov_angle", "180", "degrees", "half-angle of view, in [0, 180] (180: all around)"},
-                        {"max_force", "10", "length/time^2", "steering acceleration limit, > 0"},
-                        {"min_speed", "0.5", "length/time", "speeds are kept in [min_speed, max_speed]"},
-                        {"max_speed", "2", "length/time", "> 0 and >= min_speed"},
-                        {"topological", "0", "", "> 0: the k nearest (k-d tree) instead of the radius, <= 1000"},
-                        {"noise", "0", "", "Vicsek noise: heading turned by up to noise * pi each step, in [0, 1]"},
-                        {"dimensions", "3", "", "2: motion in the z = const plane"},
-                        {"boundary", "\"periodic\"", "", "\"periodic\", \"walls\" (soft) or \"open\""},
-                        {"box_min", "[0, 0, 0]", "length", "periodic box or walls: lower corner"},
-                        {"box_max", "[10, 10, 10]", "length", "upper corner; periodic: at least 2 radius per axis"},
-                        {"wall_margin", "1", "length", "soft walls push back within this distance, >= 0"},
-                        {"wall_strength", "20", "1/time^2", "push per unit depth, >= 0"},
-                        {"rules", "\"reynolds\"", "",
-                         "\"reynolds\" (separation, alignment, cohesion) or \"zones\" (Couzin et al. 2002)"},
-                        {"repulsion_radius", "1", "length", "zones: turn away from neighbours within this, > 0"},
-                        {"orientation_radius", "3", "length",
-                         "zones: align with neighbours within this, in [repulsion_radius, radius]; beyond, up to "
-                         "radius, attraction"},
-                        {"turn_rate", "40", "degrees/time", "zones: the most a heading turns per time, > 0"},
-                        {"speed", "3", "length/time", "zones: the constant speed, > 0"},
-                        {"direction_noise", "0.05", "radians",
-                         "zones: sd of the heading's Gaussian error each step, in [0, 1]"}}},
+      {.doc =
+           {.name = "boids",
+            .summary = "Reynolds' boids: separation, alignment, cohesion, field of view, speed bounds, Vicsek noise",
+            .keys =
+                {{"radius", "1", "length", "interaction radius of alignment and cohesion, > 0"},
+                 {"separation_radius", "min(0.3, radius)", "length", "separation acts within this, <= radius"},
+                 {"separation", "1.5", "length^2/time^2", "weight of separation (sum of -d/|d|^2), >= 0"},
+                 {"alignment", "1", "1/time", "weight of alignment (mean neighbour velocity - own), >= 0"},
+                 {"cohesion", "1", "1/time^2", "weight of cohesion (offset to the neighbours' centre), >= 0"},
+                 {"fov_angle", "180", "degrees", "half-angle of view, in [0, 180] (180: all around)"},
+                 {"max_force", "10", "length/time^2", "steering acceleration limit, > 0"},
+                 {"min_speed", "0.5", "length/time", "speeds are kept in [min_speed, max_speed]"},
+                 {"max_speed", "2", "length/time", "> 0 and >= min_speed"},
+                 {"topological", "0", "", "> 0: the k nearest (k-d tree) instead of the radius, <= 1000"},
+                 {"noise", "0", "", "Vicsek noise: heading turned by up to noise * pi each step, in [0, 1]"},
+                 {"dimensions", "3", "", "2: motion in the z = const plane"},
+                 {"boundary", "\"periodic\"", "", "\"periodic\", \"walls\" (soft) or \"open\""},
+                 {"box_min", "[0, 0, 0]", "length", "periodic box or walls: lower corner"},
+                 {"box_max", "[10, 10, 10]", "length", "upper corner; periodic: at least 2 radius per axis"},
+                 {"wall_margin", "1", "length", "soft walls push back within this distance, >= 0"},
+                 {"wall_strength", "20", "1/time^2", "push per unit depth, >= 0"},
+                 {"rules", "\"reynolds\"", "",
+                  "\"reynolds\" (separation, alignment, cohesion) or \"zones\" (Couzin et al. 2002)"},
+                 {"repulsion_radius", "1", "length", "zones: turn away from neighbours within this, > 0"},
+                 {"orientation_radius", "3", "length",
+                  "zones: align with neighbours within this, in [repulsion_radius, radius]; beyond, up to "
+                  "radius, attraction"},
+                 {"turn_rate", "40", "degrees/time", "zones: the most a heading turns per time, > 0"},
+                 {"speed", "3", "length/time", "zones: the constant speed, > 0"},
+                 {"direction_noise", "0.05", "radians",
+                  "zones: sd of the Gaussian error of the desired direction each step (per tangent axis), in [0, 1]"}}},
        .read = [](Keys& r, const SceneDesc&) -> ForceDesc {
          BoidsDesc d;
          d.radius = r.number("radius", d.radius, kPositive);

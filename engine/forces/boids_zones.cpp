@@ -1,24 +1,29 @@
 // The zone model of Couzin et al. (2002) as the boids kernel's second rule
-// set. Each agent finds its desired direction from three zones, then turns
-// toward it by at most turn_rate * tau: the kernel returns the acceleration
+// set. Each agent finds its desired direction from three zones, the
+// direction is given its Gaussian error, and the heading turns toward it by
+// at most turn_rate * tau: the kernel returns the acceleration
 // (v_new - v) / tau, so that semi-implicit Euler at dt = tau performs the
-// paper's update exactly (new heading first, then x += v tau). Constant
-// speed and the Gaussian direction noise are applied in constrain().
+// paper's update (new heading first, then x += v tau). constrain() keeps
+// the speed exactly constant.
 #include <algorithm>
 #include <cmath>
 
+#include <bit>
+#include <cstdint>
+
 #include "boids_rules.hpp"
 #include "partix/core/parallel.hpp"
+#include "partix/core/rng.hpp"
 #include "partix/spatial/neighbors.hpp"
 
 namespace partix::detail {
 namespace {
 
 struct ZoneSums {
-  int repulse = 0, orient = 0, attract = 0;
-  double r[3] = {0, 0, 0};  // sum of unit offsets to the neighbours in the zone of repulsion
-  double o[3] = {0, 0, 0};  // sum of the unit headings in the zone of orientation
-  double a[3] = {0, 0, 0};  // sum of unit offsets in the zone of attraction
+  int repulse = 0, orient = 0, attract = 0;  // neighbours (others) in each zone
+  double r[3] = {0, 0, 0};                   // sum of unit offsets to the neighbours in the zone of repulsion
+  double o[3] = {0, 0, 0};                   // sum of the unit headings in the zone of orientation
+  double a[3] = {0, 0, 0};                   // sum of unit offsets in the zone of attraction
 };
 
 bool normalise(double u[3]) {
@@ -30,12 +35,15 @@ bool normalise(double u[3]) {
 
 // The desired direction of the paper's rules; false when no neighbour
 // (or cancelling ones) leave the heading as it is.
-bool desired(const ZoneSums& z, double out[3]) {
+// The paper's eq. 2 sums the headings j = 1..n_o of the zone of
+// orientation, the agent's own among them (eqs. 1 and 3 exclude it:
+// j != i); the cases are told by the other agents in each zone.
+bool desired(const ZoneSums& z, const double h[3], double out[3]) {
   if (z.repulse > 0) {
     for (int c = 0; c < 3; ++c) out[c] = -z.r[c];
     return normalise(out);
   }
-  double o[3] = {z.o[0], z.o[1], z.o[2]}, a[3] = {z.a[0], z.a[1], z.a[2]};
+  double o[3] = {z.o[0] + h[0], z.o[1] + h[1], z.o[2] + h[2]}, a[3] = {z.a[0], z.a[1], z.a[2]};
   const bool has_o = z.orient > 0 && normalise(o), has_a = z.attract > 0 && normalise(a);
   if (!has_o && !has_a) return false;
   for (int c = 0; c < 3; ++c) out[c] = has_o && has_a ? 0.5 * (o[c] + a[c]) : has_o ? o[c] : a[c];
@@ -61,6 +69,40 @@ void turn(const double h[3], const double d[3], double most, double out[3]) {
   for (int c = 0; c < 3; ++c) out[c] = cm * h[c] + sm * p[c];
 }
 
+// The desired direction d with its error: turned by the angle |g| toward
+// the tangent direction of g, a Gaussian of sd sigma per tangent axis (the
+// spherically wrapped Gaussian of the paper; in 2D one axis, in the plane).
+void add_error(double d[3], double sigma, int dims, Rng& rng) {
+  const Vec3 n{d[0], d[1], d[2]};
+  Vec3 p{-n.y, n.x, 0.0}, q{};
+  const double g1 = sigma * rng.normal(), g2 = dims == 2 ? 0.0 : sigma * rng.normal();
+  if (dims == 2) {
+    const double np = norm(p);
+    if (!(np > 0.0)) return;
+    p = p * (1.0 / np);
+  } else {
+    // Duff et al. (2017): an orthonormal basis without a branch on n.
+    const double sign = std::copysign(1.0, n.z);
+    const double a = -1.0 / (sign + n.z), b = n.x * n.y * a;
+    p = {1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x};
+    q = {b, sign + n.y * n.y * a, -n.y};
+  }
+  const double angle = std::sqrt(g1 * g1 + g2 * g2);
+  if (!(angle > 0.0)) return;
+  const Vec3 t = (p * g1 + q * g2) * (1.0 / angle);
+  const Vec3 r = n * std::cos(angle) + t * std::sin(angle);
+  d[0] = r.x, d[1] = r.y, d[2] = r.z;
+}
+
+// A stream per evaluated time: the semi-implicit Euler step evaluates once,
+// and a state evaluated again (diagnostics) draws the same errors.
+std::uint64_t time_stream(double t) {
+  std::uint64_t z = std::bit_cast<std::uint64_t>(t) + 0x9e3779b97f4a7c15ull;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return rng_stream(RngDomain::Noise, z ^ (z >> 31));
+}
+
 }  // namespace
 
 void zones_accumulate(const BoidsDesc& d, const ForceState& s, double* a) {
@@ -71,6 +113,8 @@ void zones_accumulate(const BoidsDesc& d, const ForceState& s, double* a) {
   const RuleParams rp = rule_params(d);
   const double rr2 = d.repulsion_radius * d.repulsion_radius, ro2 = d.orientation_radius * d.orientation_radius;
   const double most = d.turn_rate * d.tau;
+  const std::uint64_t stream = time_stream(s.t);
+  const std::uint64_t* ids = s.store.ids();
   parallel_for(s.n(), 64, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
       const double xi[3] = {pts(i, 0), pts(i, 1), pts(i, 2)};
@@ -99,11 +143,16 @@ void zones_accumulate(const BoidsDesc& d, const ForceState& s, double* a) {
       double h[3] = {vi[0], vi[1], vi[2]};
       if (d.dimensions == 2) h[2] = 0.0;
       if (!normalise(h)) continue;  // no heading yet: constrain() gives one
-      double want[3], next[3] = {h[0], h[1], h[2]};
-      if (desired(z, want)) {
-        if (d.dimensions == 2) want[2] = 0.0;
-        if (normalise(want)) turn(h, want, most, next);
+      // No neighbour (or cancelling ones): the desired direction is the
+      // heading, and it still takes the error.
+      double want[3] = {h[0], h[1], h[2]}, next[3] = {h[0], h[1], h[2]};
+      if (desired(z, h, want) && d.dimensions == 2) want[2] = 0.0;
+      if (!normalise(want)) want[0] = h[0], want[1] = h[1], want[2] = h[2];
+      if (d.direction_noise > 0.0) {
+        Rng rng(d.seed, stream, ids[i]);
+        add_error(want, d.direction_noise, d.dimensions, rng);
       }
+      turn(h, want, most, next);
       double steer[3];
       for (int c = 0; c < 3; ++c) steer[c] = (d.speed * next[c] - vi[c]) / d.tau;
       if (d.boundary == FlockBoundary::Walls)

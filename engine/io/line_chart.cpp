@@ -84,8 +84,13 @@ std::vector<double> ticks(double lo, double hi, int want) {
       break;
     }
   std::vector<double> out;
-  for (double t = std::ceil(lo / step - 1e-9) * step; t <= hi + 1e-9 * step; t += step)
+  const double first = std::ceil(lo / step - 1e-9);
+  // By index, at most 4 * want + 2: a step lost in round-off cannot loop.
+  for (int k = 0; k <= 4 * want + 1; ++k) {
+    const double t = (first + k) * step;
+    if (t > hi + 1e-9 * step) break;
     out.push_back(std::abs(t) < 1e-12 * step ? 0.0 : t);
+  }
   return out;
 }
 
@@ -111,8 +116,15 @@ void draw_panel(Canvas& c, const ChartPanel& p, int left, int top, int w, int h,
   const double ymin = p.y_min;
   if (!(ymax > ymin)) ymax = ymin + 1.0;
   ymax += 0.05 * (ymax - ymin);
-  auto px = [&](double x) { return x0 + static_cast<int>(std::lround((x - xmin) / (xmax - xmin) * (x1 - x0))); };
-  auto py = [&](double y) { return y1 - static_cast<int>(std::lround((y - ymin) / (ymax - ymin) * (y1 - y0))); };
+  // Pixels clamped to a few plot sizes: lines far outside are cut short,
+  // never drawn across millions of pixels.
+  auto clamp_px = [](double at, int lo, int hi) {
+    const double span = 4.0 * (hi - lo);
+    if (!std::isfinite(at)) at = lo - span;
+    return static_cast<int>(std::lround(std::clamp(at, lo - span, hi + span)));
+  };
+  auto px = [&](double x) { return clamp_px(x0 + (x - xmin) / (xmax - xmin) * (x1 - x0), x0, x1); };
+  auto py = [&](double y) { return clamp_px(y1 - (y - ymin) / (ymax - ymin) * (y1 - y0), y0, y1); };
   for (double t : ticks(ymin, ymax, 5)) {
     c.line(x0, py(t), x1, py(t), kGrid, 1, false);
     const std::string s = label(t);
@@ -159,9 +171,17 @@ std::array<std::uint8_t, 3> chart_color(std::size_t n) {
 Image line_chart(const std::vector<ChartPanel>& panels, int width, int height) {
   if (width < 200 || height < 200 || width > 8192 || height > 8192)
     throw std::invalid_argument("line_chart: width and height must be in 200..8192");
-  for (const ChartPanel& p : panels)
-    for (const ChartSeries& s : p.series)
+  for (const ChartPanel& p : panels) {
+    if (!std::isfinite(p.y_min) || !std::isfinite(p.y_max))
+      throw std::invalid_argument("line_chart: panel '" + p.title + "' has a non-finite y limit");
+    for (const ChartSeries& s : p.series) {
       if (s.x.size() != s.y.size()) throw std::invalid_argument("line_chart: series '" + s.name + "' x and y differ");
+      for (double x : s.x)
+        if (!std::isfinite(x)) throw std::invalid_argument("line_chart: series '" + s.name + "' has a non-finite x");
+    }
+    for (double x : p.x_ticks)
+      if (!std::isfinite(x)) throw std::invalid_argument("line_chart: panel '" + p.title + "' has a non-finite tick");
+  }
   Image im;
   im.width = width;
   im.height = height;

@@ -50,15 +50,18 @@ struct BoidsDesc {
   double orientation_radius = 3.0;        ///< length, >= repulsion_radius and <= radius
   double turn_rate = 0.6981317007977318;  ///< most turning per time, rad/time (40 degrees/s)
   double speed = 3.0;                     ///< the constant speed, length/time
-  double direction_noise = 0.05;          ///< sd of the Gaussian turn of the heading each step, rad
-  double tau = 0.1;  ///< the time step the turning is applied over (the scene's dt when built from a scene)
+  double direction_noise = 0.05;          ///< sd of the Gaussian error of the desired direction each step, rad
+  /// The paper's time step: the turn of one step (the scene's dt when built
+  /// from a scene; a host sets it). A step h shorter than tau (one landing
+  /// on an output time) applies h / tau of the turn.
+  double tau = 0.1;
   std::unique_ptr<ForceKernel> build(BuildContext& c) const;
   void check(const SceneDesc& s, Keys& k) const;
 };
 
 class Boids final : public ForceKernel {
  public:
-  explicit Boids(const BoidsDesc& d) : d_(d) {}
+  explicit Boids(const BoidsDesc& d);
   std::string_view name() const override { return "boids"; }
   std::string describe() const override;
   KernelNeeds needs() const override;
