@@ -20,16 +20,6 @@ namespace {
 // well above TBB's cost and still thousands of tasks at N = 1e6.
 constexpr std::size_t kBoidGrain = 256;
 
-// Two unit vectors completing the unit n to an orthonormal basis, without
-// a square root or a branch on n's direction (Duff et al. 2017, "Building
-// an Orthonormal Basis, Revisited", JCGT 6(1)).
-void tangent_basis(const Vec3& n, Vec3& p, Vec3& q) {
-  const double sign = std::copysign(1.0, n.z);
-  const double a = -1.0 / (sign + n.z), b = n.x * n.y * a;
-  p = {1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x};
-  q = {b, sign + n.y * n.y * a, -n.y};
-}
-
 }  // namespace
 
 PeriodicBox Boids::box() const {
@@ -158,7 +148,7 @@ bool Boids::constrain(ParticleStore& store, std::int64_t step, double /*dt*/) co
           const double k = stt / std::sqrt(r2);
           const Vec3 n{h[0], h[1], h[2]};
           Vec3 p, q;
-          tangent_basis(n, p, q);
+          detail::tangent_basis(n, p, q);
           const Vec3 r = n * ct + p * (k * da) + q * (k * db);
           h[0] = r.x, h[1] = r.y, h[2] = r.z;
         }

@@ -51,6 +51,28 @@ inline void add_neighbour(const RuleParams& p, RuleSums& m, double dx, double dy
   }
 }
 
+// Soft walls push back within wall_margin of a face (after any clip, so
+// that they always win); z is frozen in 2D.
+inline void walls_and_plane(const BoidsDesc& d, const double xi[3], double steer[3]) {
+  if (d.boundary == FlockBoundary::Walls)
+    for (int c = 0; c < d.dimensions; ++c) {
+      const double lo = d.box_min[c] + d.wall_margin, hi = d.box_max[c] - d.wall_margin;
+      if (xi[c] < lo) steer[c] += d.wall_strength * (lo - xi[c]);
+      if (xi[c] > hi) steer[c] -= d.wall_strength * (xi[c] - hi);
+    }
+  if (d.dimensions == 2) steer[2] = 0.0;
+}
+
+// Two unit vectors completing the unit n to an orthonormal basis, without
+// a square root or a branch on n's direction (Duff et al. 2017, "Building
+// an Orthonormal Basis, Revisited", JCGT 6(1)).
+inline void tangent_basis(const Vec3& n, Vec3& p, Vec3& q) {
+  const double sign = std::copysign(1.0, n.z);
+  const double a = -1.0 / (sign + n.z), b = n.x * n.y * a;
+  p = {1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x};
+  q = {b, sign + n.y * n.y * a, -n.y};
+}
+
 // Weighted rules, clipped to max_force; soft walls after the clip so that
 // they always win; z frozen in 2D.
 inline void finish_steering(const BoidsDesc& d, const double xi[3], const double vi[3], const RuleSums& m,
@@ -66,13 +88,7 @@ inline void finish_steering(const BoidsDesc& d, const double xi[3], const double
     const double k = d.max_force / std::sqrt(f2);
     for (int c = 0; c < 3; ++c) steer[c] *= k;
   }
-  if (d.boundary == FlockBoundary::Walls)
-    for (int c = 0; c < d.dimensions; ++c) {
-      const double lo = d.box_min[c] + d.wall_margin, hi = d.box_max[c] - d.wall_margin;
-      if (xi[c] < lo) steer[c] += d.wall_strength * (lo - xi[c]);
-      if (xi[c] > hi) steer[c] -= d.wall_strength * (xi[c] - hi);
-    }
-  if (d.dimensions == 2) steer[2] = 0.0;
+  walls_and_plane(d, xi, steer);
 }
 
 // Contiguous candidates (structure of arrays), as the cell-batched path

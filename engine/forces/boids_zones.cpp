@@ -81,11 +81,7 @@ void add_error(double d[3], double sigma, int dims, Rng& rng) {
     if (!(np > 0.0)) return;
     p = p * (1.0 / np);
   } else {
-    // Duff et al. (2017): an orthonormal basis without a branch on n.
-    const double sign = std::copysign(1.0, n.z);
-    const double a = -1.0 / (sign + n.z), b = n.x * n.y * a;
-    p = {1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x};
-    q = {b, sign + n.y * n.y * a, -n.y};
+    tangent_basis(n, p, q);
   }
   const double angle = std::sqrt(g1 * g1 + g2 * g2);
   if (!(angle > 0.0)) return;
@@ -155,13 +151,7 @@ void zones_accumulate(const BoidsDesc& d, const ForceState& s, double* a) {
       turn(h, want, most, next);
       double steer[3];
       for (int c = 0; c < 3; ++c) steer[c] = (d.speed * next[c] - vi[c]) / d.tau;
-      if (d.boundary == FlockBoundary::Walls)
-        for (int c = 0; c < d.dimensions; ++c) {
-          const double lo = d.box_min[c] + d.wall_margin, hi = d.box_max[c] - d.wall_margin;
-          if (xi[c] < lo) steer[c] += d.wall_strength * (lo - xi[c]);
-          if (xi[c] > hi) steer[c] -= d.wall_strength * (xi[c] - hi);
-        }
-      if (d.dimensions == 2) steer[2] = 0.0;
+      walls_and_plane(d, xi, steer);
       for (int c = 0; c < 3; ++c) a[c * st + i] += steer[c];
     }
   });
