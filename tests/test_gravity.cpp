@@ -125,10 +125,10 @@ TEST(Gravity, CentreOfMassStaysInItsBoxAndNoParticleAttractsItself) {
   for (int leaf : {1, 2, 16}) {
     const BarnesHutGravity tree({.softening = 0.0, .theta = 0.5, .leaf_size = leaf, .group_size = 1});
     const test::KernelState ks(sys->store(), tree);
-    for (const OctreeNode& nd : ks.tree.nodes())
+    for (std::size_t k = 0; k < ks.tree.nodes().size(); ++k)
       for (int d = 0; d < 3; ++d) {
-        ASSERT_GE(nd.com[d], nd.lo[d]);
-        ASSERT_LE(nd.com[d], nd.hi[d]);
+        ASSERT_GE(ks.tree.cells()[k].com[d], ks.tree.nodes()[k].lo[d]);
+        ASSERT_LE(ks.tree.cells()[k].com[d], ks.tree.nodes()[k].hi[d]);
       }
     const Field t = evaluate(*sys, tree), ref = evaluate(*sys, *sys->kernels()[0]);
     const std::vector<double> e = relative_errors(*sys, t, ref);

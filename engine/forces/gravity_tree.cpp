@@ -45,14 +45,17 @@ class List {
       T* dst = points_[c].data() + np_;
       for (std::uint32_t i = b; i < e; ++i) dst[i - b] = static_cast<T>(src[c][i] - o_[c]);
     }
-    std::transform(t.sm() + b, t.sm() + e, points_[3].data() + np_, [](double m) { return static_cast<T>(m); });
+    if (t.sm())
+      std::transform(t.sm() + b, t.sm() + e, points_[3].data() + np_, [](double m) { return static_cast<T>(m); });
+    else
+      std::fill_n(points_[3].data() + np_, k, static_cast<T>(t.uniform_mass()));
     np_ += k;
   }
-  void add_cell(const OctreeNode& nd, bool quadrupole) {
+  void add_cell(const OctreeCell& c, const OctreeMoments& mo, bool quadrupole) {
     reserve(cells_, cap_c_, nc_ + 1, kCell);
-    for (int d = 0; d < 3; ++d) cells_[d][nc_] = static_cast<T>(nd.com[d] - o_[d]);
-    cells_[3][nc_] = static_cast<T>(nd.mass);
-    for (int j = 0; j < 6; ++j) cells_[4 + j][nc_] = static_cast<T>(quadrupole ? nd.quad[j] : 0.0);
+    for (int d = 0; d < 3; ++d) cells_[d][nc_] = static_cast<T>(c.com[d] - o_[d]);
+    cells_[3][nc_] = static_cast<T>(mo.mass);
+    for (int j = 0; j < 6; ++j) cells_[4 + j][nc_] = static_cast<T>(quadrupole ? mo.quad[j] : 0.0);
     ++nc_;
   }
   std::size_t points() const { return np_; }
@@ -88,19 +91,21 @@ class List {
 // Stackless walk with skip indices. A node is accepted when every target
 // of the group (its bounding box) lies beyond l/theta + delta of the
 // node's centre of mass; that radius also exceeds the node's extent around
-// its centre of mass, so no accepted node can contain a target.
+// its centre of mass, so no accepted node can contain a target. Every
+// visit reads a 32-byte cell and a skip index, both in walk order; boxes
+// and moments only for the nodes opened as leaves or accepted.
 template <class T>
 void walk(const Octree& t, const OctreeNode& group, bool quadrupole, List<T>& L) {
-  const auto& nodes = t.nodes();
-  const auto n = static_cast<std::uint32_t>(nodes.size());
+  const OctreeCell* cells = t.cells().data();
+  const std::uint32_t* skip = t.skips().data();
+  const auto n = static_cast<std::uint32_t>(t.cells().size());
   for (std::uint32_t k = 0; k < n;) {
-    const OctreeNode& nd = nodes[k];
-    if (detail::box_dist2(nd.com, group.lo, group.hi) > nd.open2) {
-      L.add_cell(nd, quadrupole);
-      k = nd.next;
-    } else if (nd.leaf) {
-      L.add_points(t, nd.begin, nd.end);
-      k = nd.next;
+    if (detail::box_dist2(cells[k].com, group.lo, group.hi) > cells[k].open2) {
+      L.add_cell(cells[k], t.moments()[k], quadrupole);
+      k = skip[k];
+    } else if (skip[k] == k + 1) {  // a leaf
+      L.add_points(t, t.nodes()[k].begin, t.nodes()[k].end);
+      ++k;
     } else {
       ++k;
     }
@@ -136,7 +141,7 @@ void walk_groups(const Octree& t, const std::vector<std::uint32_t>& groups, cons
         if (a)
           for (int c = 0; c < 3; ++c) a[c * stride + i] += G * (pp.a[c] + pc.a[c]);
         // The self pair (r = eps) is removed as in direct summation.
-        if (phi) phi[i] = -G * (pp.phi + pc.phi - (eps2 > 0.0 ? t.sm()[k] / std::sqrt(eps2) : 0.0));
+        if (phi) phi[i] = -G * (pp.phi + pc.phi - (eps2 > 0.0 ? t.mass(k) / std::sqrt(eps2) : 0.0));
       }
     }
   });
@@ -172,21 +177,30 @@ void BarnesHutGravity::potentials(const ForceState& s, double* phi) const {
   evaluate(s, nullptr, phi);
 }
 
+// The state's potentials: the cache when current, else one walk, into the
+// cache when there is one (the system then counts it current: a start's
+// energy and its per-particle split take one walk, not two), else into own.
+const double* BarnesHutGravity::current_potentials(const ForceState& s, std::vector<double>& own) const {
+  if (s.potential && s.potential_current) return s.potential;
+  double* phi = s.potential;
+  if (!phi) {
+    own.resize(s.n());
+    phi = own.data();
+  }
+  evaluate(s, nullptr, phi);
+  return phi;
+}
+
 bool BarnesHutGravity::particle_energies(const ForceState& s, double* e) const {
-  std::vector<double> phi(s.n());
-  potentials(s, phi.data());
+  std::vector<double> own;
+  const double* phi = current_potentials(s, own);
   for (std::size_t i = 0; i < s.n(); ++i) e[i] += 0.5 * s.mass(i) * phi[i];
   return true;
 }
 
 double BarnesHutGravity::potential(const ForceState& s) const {
   std::vector<double> own;
-  const double* phi = s.potential;
-  if (!(phi && s.potential_current)) {
-    own.resize(s.n());
-    evaluate(s, nullptr, own.data());
-    phi = own.data();
-  }
+  const double* phi = current_potentials(s, own);
   return 0.5 * deterministic_sum(s.n(), [&](std::size_t i) { return s.mass(i) * phi[i]; });
 }
 

@@ -77,18 +77,27 @@ void Octree::compute_keys(const double* x, const double* y, const double* z, std
 void Octree::build(const double* x, const double* y, const double* z, const double* m, double uniform_mass,
                    std::size_t n, const Params& p) {
   nodes_.clear();
+  cells_.clear();
+  moments_.clear();
+  skips_.clear();
   leaves_.clear();
   if (n == 0) {
     keys_.clear(), sx_.clear(), sy_.clear(), sz_.clear(), sm_.clear();
     return;
   }
   compute_keys(x, y, z, n);
-  sx_.resize(n), sy_.resize(n), sz_.resize(n), sm_.resize(n);
+  sx_.resize(n), sy_.resize(n), sz_.resize(n);
+  // Equal masses are one scalar here as in the store: 8 B/particle less.
+  if (m)
+    sm_.resize(n);
+  else
+    sm_.clear(), sm_.shrink_to_fit();
+  uniform_mass_ = uniform_mass;
   parallel_for(n, kElementGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t k = b; k < e; ++k) {
       const std::uint32_t i = keys_[k].index;
       sx_[k] = x[i], sy_[k] = y[i], sz_[k] = z[i];
-      sm_[k] = m ? m[i] : uniform_mass;
+      if (m) sm_[k] = m[i];
     }
   });
   build_topology(p);
@@ -154,23 +163,21 @@ namespace {
 // looks "outside" the group holding that very particle, is accepted as a
 // cell, and the particle attracts itself across 1e-16: an acceleration of
 // 1e29 at zero softening (issue 12).
-void set_com(OctreeNode& nd, double m, const double* c) {
-  nd.mass = m;
+void set_com(OctreeCell& cell, const OctreeNode& nd, double m, const double* c) {
   for (int d = 0; d < 3; ++d)
-    nd.com[d] = m > 0 ? std::min(std::max(c[d] / m, nd.lo[d]), nd.hi[d]) : 0.0;  // lo > hi with NaN: no UB
+    cell.com[d] = m > 0 ? std::min(std::max(c[d] / m, nd.lo[d]), nd.hi[d])  // lo > hi with NaN: no UB
+                        : 0.5 * (nd.lo[d] + nd.hi[d]);
 }
 
-void finish_node(OctreeNode& nd, double theta) {
-  if (nd.mass <= 0.0)
-    for (int d = 0; d < 3; ++d) nd.com[d] = 0.5 * (nd.lo[d] + nd.hi[d]);
+void set_open2(OctreeCell& cell, const OctreeNode& nd, double theta) {
   double l = 0.0, delta2 = 0.0;
   for (int d = 0; d < 3; ++d) {
     l = std::max(l, nd.hi[d] - nd.lo[d]);
-    const double off = nd.com[d] - 0.5 * (nd.lo[d] + nd.hi[d]);
+    const double off = cell.com[d] - 0.5 * (nd.lo[d] + nd.hi[d]);
     delta2 += off * off;
   }
   const double r = theta > 0.0 ? l / theta + std::sqrt(delta2) : std::numeric_limits<double>::infinity();
-  nd.open2 = r * r;
+  cell.open2 = r * r;
 }
 
 // Adds mass m at offset d from the node's centre of mass to its quadrupole.
@@ -190,61 +197,75 @@ void Octree::compute_moments(const Params& p) {
   // Leaves from particles (in parallel), then internal nodes from their
   // children, deepest first: in depth-first order every child has a larger
   // index than its parent, so a reverse sweep sees children done.
+  cells_.assign(nodes_.size(), OctreeCell{});
+  moments_.assign(nodes_.size(), OctreeMoments{});
+  skips_.resize(nodes_.size());
+  for (std::size_t k = 0; k < nodes_.size(); ++k) skips_[k] = nodes_[k].next;
   parallel_for(leaves_.size(), 16, [&](std::size_t b, std::size_t e) {
     for (std::size_t k = b; k < e; ++k) {
-      OctreeNode& nd = nodes_[leaves_[k]];
+      const std::uint32_t n = leaves_[k];
+      OctreeNode& nd = nodes_[n];
+      OctreeCell& cell = cells_[n];
+      OctreeMoments& mo = moments_[n];
       for (int d = 0; d < 3; ++d) nd.lo[d] = std::numeric_limits<double>::infinity(), nd.hi[d] = -nd.lo[d];
       double m = 0, c[3] = {0, 0, 0};
       const double* s[3] = {sx_.data(), sy_.data(), sz_.data()};
       for (std::uint32_t i = nd.begin; i < nd.end; ++i) {
-        m += sm_[i];
+        const double mi = mass(i);
+        m += mi;
         for (int d = 0; d < 3; ++d) {
-          c[d] += sm_[i] * s[d][i];
+          c[d] += mi * s[d][i];
           nd.lo[d] = std::min(nd.lo[d], s[d][i]);
           nd.hi[d] = std::max(nd.hi[d], s[d][i]);
         }
       }
-      set_com(nd, m, c);
+      mo.mass = m;
+      set_com(cell, nd, m, c);
       if (m > 0)
         for (std::uint32_t i = nd.begin; i < nd.end; ++i) {
-          const double off[3] = {s[0][i] - nd.com[0], s[1][i] - nd.com[1], s[2][i] - nd.com[2]};
-          add_quad(nd.quad, sm_[i], off);
+          const double off[3] = {s[0][i] - cell.com[0], s[1][i] - cell.com[1], s[2][i] - cell.com[2]};
+          add_quad(mo.quad, mass(i), off);
         }
-      finish_node(nd, p.theta);
+      set_open2(cell, nd, p.theta);
     }
   });
   for (std::size_t k = nodes_.size(); k-- > 0;) {
     OctreeNode& nd = nodes_[k];
     if (nd.leaf) continue;
+    OctreeCell& cell = cells_[k];
+    OctreeMoments& mo = moments_[k];
     for (int d = 0; d < 3; ++d) nd.lo[d] = std::numeric_limits<double>::infinity(), nd.hi[d] = -nd.lo[d];
     double m = 0, c[3] = {0, 0, 0};
     for (std::uint32_t ch = static_cast<std::uint32_t>(k) + 1; ch < nd.next; ch = nodes_[ch].next) {
       const OctreeNode& cn = nodes_[ch];
-      m += cn.mass;
+      const double cm = moments_[ch].mass;
+      m += cm;
       for (int d = 0; d < 3; ++d) {
-        c[d] += cn.mass * cn.com[d];
+        c[d] += cm * cells_[ch].com[d];
         nd.lo[d] = std::min(nd.lo[d], cn.lo[d]);
         nd.hi[d] = std::max(nd.hi[d], cn.hi[d]);
       }
     }
-    set_com(nd, m, c);
+    mo.mass = m;
+    set_com(cell, nd, m, c);
     if (m > 0)
       for (std::uint32_t ch = static_cast<std::uint32_t>(k) + 1; ch < nd.next; ch = nodes_[ch].next) {
-        const OctreeNode& cn = nodes_[ch];
         // Parallel-axis theorem: the child's own quadrupole plus its mass
         // displaced to its centre.
-        for (int j = 0; j < 6; ++j) nd.quad[j] += cn.quad[j];
-        const double off[3] = {cn.com[0] - nd.com[0], cn.com[1] - nd.com[1], cn.com[2] - nd.com[2]};
-        add_quad(nd.quad, cn.mass, off);
+        for (int j = 0; j < 6; ++j) mo.quad[j] += moments_[ch].quad[j];
+        const double* cc = cells_[ch].com;
+        const double off[3] = {cc[0] - cell.com[0], cc[1] - cell.com[1], cc[2] - cell.com[2]};
+        add_quad(mo.quad, moments_[ch].mass, off);
       }
-    finish_node(nd, p.theta);
+    set_open2(cell, nd, p.theta);
   }
 }
 
 std::size_t Octree::bytes() const {
   return keys_.capacity() * sizeof(KeyIndex) +
          (sx_.capacity() + sy_.capacity() + sz_.capacity() + sm_.capacity()) * sizeof(double) +
-         nodes_.capacity() * sizeof(OctreeNode) + leaves_.capacity() * sizeof(std::uint32_t);
+         nodes_.capacity() * sizeof(OctreeNode) + cells_.capacity() * sizeof(OctreeCell) +
+         moments_.capacity() * sizeof(OctreeMoments) + (skips_.capacity() + leaves_.capacity()) * sizeof(std::uint32_t);
 }
 
 }  // namespace partix

@@ -520,7 +520,9 @@ bool System::particle_energies(std::vector<double>& e) const {
     if (octree_ && !octree_->built_from(x, x + st, x + 2 * st, n)) build_octree(x);
     for (std::size_t k = 0; k < kernels_.size(); ++k) {
       if (!kernels_[k]->has_potential()) continue;
-      if (!kernels_[k]->particle_energies(state_for(k, x, v, time()), e.data())) split = false;
+      const ForceState s = state_for(k, x, v, time());
+      if (!kernels_[k]->particle_energies(s, e.data())) split = false;
+      if (s.potential) potential_epoch_[k] = octree_epoch_;  // filled (ForceState::potential)
     }
   });
   return split;
@@ -692,6 +694,7 @@ Diagnostics System::diagnostics() const {
       if (!kernels_[k]->has_potential()) continue;
       const ForceState s = state_for(k, x, v, time());
       d.potential += kernels_[k]->potential(s);
+      if (s.potential) potential_epoch_[k] = octree_epoch_;  // filled (ForceState::potential)
     }
     for (std::size_t k = 0; k < kernels_.size(); ++k) kernels_[k]->measures(state_for(k, x, v, time()), d.extra);
   });

@@ -75,10 +75,12 @@ struct ForceState {
   const Neighbors* neighbors = nullptr;
   /// Built from x when some kernel declared OctreeNeeds; null otherwise.
   const Octree* octree = nullptr;
-  /// Kernels with needs().potential_cache: where accumulate() may write
+  /// Kernels with needs().potential_cache: where accumulate() writes
   /// each particle's potential (kernel-defined units), and whether the
   /// buffer already holds it for exactly this state (potential() may then
-  /// sum it instead of evaluating again). Owned by the system.
+  /// sum it instead of evaluating again). Owned by the system, which
+  /// counts it current for this state after accumulate(), potential() or
+  /// particle_energies(): a kernel with the cache fills it in each.
   double* potential = nullptr;
   bool potential_current = false;
   /// The Boris pusher's split evaluation: kernels with a magnetic part

@@ -86,6 +86,7 @@ class BarnesHutGravity final : public ForceKernel {
 
  private:
   void evaluate(const ForceState& s, double* a, double* phi) const;
+  const double* current_potentials(const ForceState& s, std::vector<double>& own) const;
   GravityDesc d_;
   mutable GravityStats stats_;
 };
