@@ -234,6 +234,8 @@ py::dict Simulation::counters() const {
   out["newton_iterations"] = c.newton_iterations;
   out["cg_iterations"] = c.cg_iterations;
   out["cg_unconverged"] = c.cg_unconverged;
+  out["particle_evaluations"] = c.particle_evaluations;
+  out["substeps"] = c.substeps;
   return out;
 }
 

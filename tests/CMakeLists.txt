@@ -21,6 +21,7 @@ add_executable(partix_tests
   test_integrator_scene_errors.cpp
   test_boids.cpp
   test_couzin.cpp
+  test_block_steps.cpp
   test_neighbors.cpp
   test_neighbors_system.cpp
   test_plugins.cpp

@@ -31,7 +31,8 @@ TEST(IntegratorSceneErrors, AdaptiveKeys) {
   EXPECT_HAS(error_of(head + "factor_max = 0.5\n"), "'simulation.adaptive.factor_max': expected a number > 1");
   EXPECT_HAS(error_of(head + "max_rejections = 0\n"), "'simulation.adaptive.max_rejections'");
   EXPECT_HAS(error_of(head + "base = \"dopri5\"\n"),
-             "'simulation.adaptive.base': expected one of \"backward-euler\", \"blanes-moan6\", \"boris\", \"euler\"");
+             "'simulation.adaptive.base': expected one of \"backward-euler\", \"blanes-moan6\", \"block-leapfrog\", "
+             "\"boris\", \"euler\"");
   EXPECT_HAS(error_of(head + "richardson = 1\n"), "'simulation.adaptive.richardson': expected true or false");
   EXPECT_HAS(error_of(head + "tolerance = 1e-6\n"),
              "bad.toml:4:13: key 'simulation.adaptive.tolerance': unknown key (known keys here: atol, base");
@@ -76,6 +77,22 @@ TEST(IntegratorSceneErrors, ShippedScenesAreValid) {
     EXPECT_EQ(s.system.integrator, "backward-euler") << name;
     EXPECT_NO_THROW(build_system(s)) << name;
   }
+}
+
+TEST(IntegratorSceneErrors, BlockKeysAndKernels) {
+  const std::string head = "[simulation]\nintegrator = \"block-leapfrog\"\n";
+  const std::string gravity = "[[forces]]\ntype = \"gravity\"\nsoftening = 0.01\n";
+  EXPECT_HAS(error_of(head + "[simulation.block]\neta = 0\n" + gravity),
+             "bad.toml:4:7: key 'simulation.block.eta': expected a number > 0, got 0");
+  EXPECT_HAS(error_of(head + "[simulation.block]\nmax_level = 31\n" + gravity), "'simulation.block.max_level'");
+  EXPECT_HAS(error_of(head + "[simulation.block]\nlength = -1\n" + gravity), "'simulation.block.length'");
+  EXPECT_HAS(error_of(head + "[simulation.block]\nsteps = 3\n" + gravity), "simulation.block.steps");
+  EXPECT_HAS(error_of(head + "[[forces]]\ntype = \"gravity\"\nsoftening = 0\n"),
+             "softening as its length: expected softening > 0, or simulation.block.length > 0");
+  EXPECT_EQ(error_of(head + "[simulation.block]\nlength = 0.01\n[[forces]]\ntype = \"gravity\"\nsoftening = 0\n"), "");
+  EXPECT_HAS(error_of(head + gravity + "[[forces]]\ntype = \"drag\"\nlinear = 0.1\n"),
+             "bad.toml:7:8: key 'forces[1].type': simulation.integrator = \"block-leapfrog\" evaluates the forces on a "
+             "subset of particles at a time, which only gravity can: expected type = \"gravity\", got \"drag\"");
 }
 
 }  // namespace

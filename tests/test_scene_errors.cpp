@@ -50,7 +50,7 @@ TEST(SceneErrors, OutOfRangeValues) {
   EXPECT_HAS(error_of("[[bodies]]\nposition = [0,0,0]\nmass = -2.0\n"), "key 'bodies[0].mass'");
   EXPECT_HAS(error_of("[[colliders]]\ntype = \"plane\"\nrestitution = 1.5\n"), "expected a number in [0, 1]");
   EXPECT_HAS(error_of("[simulation]\nintegrator = \"verlet2\"\n"),
-             "expected one of \"backward-euler\", \"blanes-moan6\", \"boris\", \"bs32\"");
+             "expected one of \"backward-euler\", \"blanes-moan6\", \"block-leapfrog\", \"boris\", \"bs32\"");
   EXPECT_HAS(error_of("[[generators]]\ntype = \"orbit\"\neccentricity = 1.0\n"), "in [0, 1)");
   EXPECT_HAS(error_of("[cull]\nbounds_min = [0,0,0]\nbounds_max = [1,-1,1]\n"), "below the maximum");
 }

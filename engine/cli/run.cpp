@@ -87,18 +87,25 @@ void write_profile(const System& sys, const std::string& dir, bool print) {
 void write_counters(const System& sys, const std::string& dir, bool print) {
   const StepCounters c = sys.counters();
   char row[512];
-  std::snprintf(row, sizeof row, "%s,%lld,%lld,%lld,%lld,%lld,%lld,%lld\n",
+  std::snprintf(row, sizeof row, "%s,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld,%lld\n",
                 std::string(sys.integrator().name()).c_str(), static_cast<long long>(c.accepted),
                 static_cast<long long>(c.rejected), static_cast<long long>(c.evaluations),
                 static_cast<long long>(c.jacobian_products), static_cast<long long>(c.newton_iterations),
-                static_cast<long long>(c.cg_iterations), static_cast<long long>(c.cg_unconverged));
+                static_cast<long long>(c.cg_iterations), static_cast<long long>(c.cg_unconverged),
+                static_cast<long long>(c.particle_evaluations), static_cast<long long>(c.substeps));
   write_file_whole(dir + "/counters.csv", std::string("integrator,accepted,rejected,evaluations,jacobian_products,"
-                                                      "newton_iterations,cg_iterations,cg_unconverged\n") +
+                                                      "newton_iterations,cg_iterations,cg_unconverged,"
+                                                      "particle_evaluations,substeps\n") +
                                               row);
   if (!print) return;
   std::fprintf(stderr, "%s: %lld steps accepted, %lld rejected, %lld derivative evaluations",
                std::string(sys.integrator().name()).c_str(), static_cast<long long>(c.accepted),
                static_cast<long long>(c.rejected), static_cast<long long>(c.evaluations));
+  if (c.substeps > 0)
+    std::fprintf(stderr, ", %lld sub-steps, %lld particle accelerations (%.3g a particle a step)",
+                 static_cast<long long>(c.substeps), static_cast<long long>(c.particle_evaluations),
+                 static_cast<double>(c.particle_evaluations) /
+                     std::max(1.0, static_cast<double>(c.accepted) * static_cast<double>(sys.store().size())));
   if (c.newton_iterations > 0)
     std::fprintf(stderr, ", %lld Newton iterations, %lld CG iterations (%lld solves at the limit)",
                  static_cast<long long>(c.newton_iterations), static_cast<long long>(c.cg_iterations),

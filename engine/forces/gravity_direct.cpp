@@ -1,5 +1,6 @@
 #include <cmath>
 #include <cstdio>
+#include <span>
 
 #include "gravity_sums.hpp"
 #include "partix/core/parallel.hpp"
@@ -21,15 +22,17 @@ struct Sources {
 };
 
 // Writes G-scaled accelerations (added to a) and/or potentials per unit
-// mass (phi) for every particle of the state.
-void direct(const ForceState& st, const GravityDesc& d, double* a, double* phi) {
+// mass (phi) for every particle of the state, or for the listed targets.
+void direct(const ForceState& st, const GravityDesc& d, double* a, double* phi,
+            std::span<const std::uint32_t> targets = {}, bool all = true) {
   const std::size_t n = st.n(), stride = st.stride();
   const bool masses = st.store.has(Attr::Mass);
   const Sources src{st.x, st.x + stride, st.x + 2 * stride, masses ? st.store.scalar(Attr::Mass) : nullptr, n};
   const double scale = d.G * (masses ? 1.0 : st.store.uniform_mass());
   const double eps2 = d.softening * d.softening;
-  parallel_for(n, kDirectGrain, [&](std::size_t b, std::size_t e) {
-    for (std::size_t i = b; i < e; ++i) {
+  parallel_for(all ? n : targets.size(), kDirectGrain, [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k) {
+      const std::size_t i = all ? k : targets[k];
       const detail::GravitySum g =
           detail::sum_points(src.x, src.y, src.z, src.m, n, src.x[i], src.y[i], src.z[i], eps2);
       const double p = g.phi;
@@ -45,6 +48,10 @@ void direct(const ForceState& st, const GravityDesc& d, double* a, double* phi) 
 }  // namespace
 
 void DirectGravity::accumulate(const ForceState& s, double* a) const { direct(s, d_, a, nullptr); }
+
+void DirectGravity::accumulate_subset(const ForceState& s, double* a, std::span<const std::uint32_t> targets) const {
+  direct(s, d_, a, nullptr, targets, false);
+}
 
 void DirectGravity::potentials(const ForceState& s, double* phi) const { direct(s, d_, nullptr, phi); }
 

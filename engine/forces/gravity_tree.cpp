@@ -115,9 +115,12 @@ void walk(const Octree& t, const OctreeNode& group, bool quadrupole, List<T>& L)
 // One walk per group, then the list summed for each of its targets. Every
 // target belongs to exactly one group, so each acceleration slot is written
 // by one task, in a fixed order.
+// With active flags (block time steps) only the groups holding an active
+// target walk, and only active targets are summed: the same list, so the
+// same bits as in a full evaluation.
 template <class T>
 void walk_groups(const Octree& t, const std::vector<std::uint32_t>& groups, const GravityDesc& d, const ForceState& s,
-                 double* a, double* phi, std::vector<double>& work) {
+                 double* a, double* phi, const std::uint8_t* active, std::vector<double>& work) {
   const std::size_t stride = s.stride();
   const double eps2 = d.softening * d.softening, G = d.G;
   oneapi::tbb::enumerable_thread_specific<List<T>> lists;
@@ -125,13 +128,20 @@ void walk_groups(const Octree& t, const std::vector<std::uint32_t>& groups, cons
     List<T>& L = lists.local();
     for (std::size_t g = b; g < e; ++g) {
       const OctreeNode& group = t.nodes()[groups[g]];
+      std::uint32_t targets = group.end - group.begin;
+      if (active) {
+        targets = 0;
+        for (std::uint32_t k = group.begin; k < group.end; ++k) targets += active[t.index(k)];
+        if (targets == 0) continue;
+      }
       const double origin[3] = {0.5 * (group.lo[0] + group.hi[0]), 0.5 * (group.lo[1] + group.hi[1]),
                                 0.5 * (group.lo[2] + group.hi[2])};
       L.clear(origin);
       walk(t, group, d.quadrupole, L);
       const detail::CellList<T> cells = L.cell_list();
-      work[g] = static_cast<double>(group.end - group.begin) * static_cast<double>(L.points() + L.cells());
+      work[g] = static_cast<double>(targets) * static_cast<double>(L.points() + L.cells());
       for (std::uint32_t k = group.begin; k < group.end; ++k) {
+        if (active && !active[t.index(k)]) continue;
         const T xi = static_cast<T>(t.sx()[k] - origin[0]), yi = static_cast<T>(t.sy()[k] - origin[1]),
                 zi = static_cast<T>(t.sz()[k] - origin[2]);
         const detail::GravitySum pp =
@@ -149,7 +159,7 @@ void walk_groups(const Octree& t, const std::vector<std::uint32_t>& groups, cons
 
 }  // namespace
 
-void BarnesHutGravity::evaluate(const ForceState& s, double* a, double* phi) const {
+void BarnesHutGravity::evaluate(const ForceState& s, double* a, double* phi, const std::uint8_t* active) const {
   using clock = std::chrono::steady_clock;
   if (!s.octree) throw std::logic_error("gravity_barnes_hut: evaluated without the system's octree");
   const auto t1 = clock::now();
@@ -157,9 +167,9 @@ void BarnesHutGravity::evaluate(const ForceState& s, double* a, double* phi) con
   const std::vector<std::uint32_t> leaves = detail::find_groups(t, static_cast<std::uint32_t>(d_.group_size));
   std::vector<double> work(leaves.size());
   if (d_.precision == GravityPrecision::Mixed)
-    walk_groups<float>(t, leaves, d_, s, a, phi, work);
+    walk_groups<float>(t, leaves, d_, s, a, phi, active, work);
   else
-    walk_groups<double>(t, leaves, d_, s, a, phi, work);
+    walk_groups<double>(t, leaves, d_, s, a, phi, active, work);
   const auto t2 = clock::now();
   stats_.interactions = 0.0;
   for (double w : work) stats_.interactions += w;
@@ -168,6 +178,12 @@ void BarnesHutGravity::evaluate(const ForceState& s, double* a, double* phi) con
 }
 
 void BarnesHutGravity::accumulate(const ForceState& s, double* a) const { evaluate(s, a, s.potential); }
+
+void BarnesHutGravity::accumulate_subset(const ForceState& s, double* a, std::span<const std::uint32_t> targets) const {
+  std::vector<std::uint8_t> active(s.n(), 0);
+  for (const std::uint32_t i : targets) active[i] = 1;
+  evaluate(s, a, nullptr, active.data());
+}
 
 void BarnesHutGravity::potentials(const ForceState& s, double* phi) const {
   if (s.potential && s.potential_current) {

@@ -14,6 +14,7 @@
 
 #include "document.hpp"
 #include "partix/core/error.hpp"
+#include "partix/forces/gravity.hpp"
 #include "partix/integrate/integrator.hpp"
 #include "partix/plugin/registry.hpp"
 #include "partix/scene/fills.hpp"
@@ -94,6 +95,13 @@ void read_simulation(Keys& r, SceneDesc& s) {
     if (!WhDesc::valid_corrector(wh.corrector))
       t->fail("corrector", "expected one of 0, 3, 5, 7, 11, 17 (the orders of the symplectic correctors), got " +
                                std::to_string(wh.corrector));
+    t->finish();
+  }
+  if (auto t = r.table("block")) {
+    BlockDesc& b = s.system.integrator_options.block;
+    b.eta = t->number("eta", b.eta, kPositive);
+    b.length = t->number("length", b.length, kNonNegative);
+    b.max_level = static_cast<int>(t->integer("max_level", b.max_level, 1, 30));
     t->finish();
   }
   read_neighbor_keys(r, s);
@@ -257,6 +265,22 @@ SceneDesc read_document(const toml::table& doc, const std::string& file, detail:
   if (sink && !sink->messages.empty()) return s;
   guard([&] {
     for (std::size_t k = 0; k < s.forces.size(); ++k) s.forces[k].check(s, *force_keys[k]);
+    // Block steps evaluate subsets of targets, which gravity alone does,
+    // and measure their criterion in a length.
+    if (s.system.integrator == "block-leapfrog")
+      for (std::size_t k = 0; k < s.forces.size(); ++k) {
+        if (const GravityDesc* g = s.forces[k].get_if<GravityDesc>(); g) {
+          if (!(g->softening > 0.0) && !(s.system.integrator_options.block.length > 0.0))
+            force_keys[k]->fail("softening",
+                                "block-leapfrog's step criterion dt_i = sqrt(2 eta length / |a_i|) takes the "
+                                "softening as its length: expected softening > 0, or simulation.block.length > 0");
+          continue;
+        }
+        force_keys[k]->fail("type",
+                            "simulation.integrator = \"block-leapfrog\" evaluates the forces on a subset of "
+                            "particles at a time, which only gravity can: expected type = \"gravity\", got \"" +
+                                std::string(s.forces[k].type()) + "\" (or another integrator)");
+      }
     for (std::size_t k = 0; k < s.generators.size(); ++k) s.generators[k].check(s, *generator_keys[k]);
   });
   return s;

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "partix/core/error.hpp"
+#include "partix/forces/gravity.hpp"
 #include "partix/forces/springs.hpp"
 #include "partix/plugin/keys.hpp"
 #include "partix/scene/scene_desc.hpp"
@@ -146,8 +147,25 @@ void check_memory(const SceneDesc& s, AttrSet attrs) {
 
 }  // namespace
 
+namespace {
+
+// Block time steps measure their criterion in the gravitational softening
+// unless the scene gives a length (the loader refuses scene files that give
+// neither; without one every particle takes dt).
+void resolve_block_length(const SceneDesc& s, BlockDesc& b) {
+  if (s.system.integrator != "block-leapfrog" || b.length > 0.0) return;
+  for (const ForceDesc& f : s.forces)
+    if (const GravityDesc* g = f.get_if<GravityDesc>(); g && g->softening > 0.0) {
+      b.length = g->softening;
+      return;
+    }
+}
+
+}  // namespace
+
 std::unique_ptr<System> build_system(const SceneDesc& s) {
   SystemDesc desc = s.system;
+  resolve_block_length(s, desc.integrator_options.block);
   desc.attributes = scene_attributes(s);
   check_memory(s, desc.attributes);
   if (const auto masses = scene_masses(s); masses.size() == 1) desc.uniform_mass = masses[0];

@@ -474,6 +474,36 @@ void System::evaluate(const double* x, const double* v, double t, double* a, boo
   });
 }
 
+void System::accelerations_of(const double* x, const double* v, double t, double* a, std::size_t len,
+                              std::span<const std::uint32_t> active) {
+  // Every particle at once is a full evaluation: it also fills the
+  // potential caches, so a block step's closing evaluation (all bins end
+  // together) leaves the diagnostics a current potential.
+  if (active.size() == store_.size()) {
+    evaluate(x, v, t, a, false);
+    return;
+  }
+  for (const auto& k : kernels_)
+    if (!k->accumulates_subsets())
+      throw std::logic_error("block time steps: kernel '" + std::string(k->name()) +
+                             "' cannot evaluate the accelerations of a subset of particles");
+  ++evaluations_;
+  if (!octree_planned_) plan_octree();
+  const std::size_t st = len / 3;
+  for (const std::uint32_t i : active) a[i] = a[st + i] = a[2 * st + i] = 0.0;
+  if (octree_) build_octree(x);  // a new epoch: the potential caches are stale from here
+  for (std::size_t k = 0; k < kernels_.size(); ++k) {
+    ForceState s = state_for(k, x, v, t);
+    s.potential = nullptr;
+    ScopedTimer timer(profile_, kernels_[k]->name());
+    kernels_[k]->accumulate_subset(s, a, active);
+  }
+  if (!store_.has(Attr::Pinned)) return;
+  const std::uint8_t* pinned = store_.flags(Attr::Pinned);
+  for (const std::uint32_t i : active)
+    if (pinned[i]) a[i] = a[st + i] = a[2 * st + i] = 0.0;
+}
+
 void System::jacobian_product(const double* x, const double* v, double t, const double* ux, const double* uv,
                               double* out) {
   ++jacobian_products_;

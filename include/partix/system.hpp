@@ -126,6 +126,10 @@ class System final : public Derivatives {
   void ensure_accelerations();
   /// Derivatives: zero, sum of kernels, pinned particles held.
   void accelerations(const double* x, const double* v, double t, double* a) override;
+  /// Block time steps: the rows of the listed particles only; refused
+  /// (std::logic_error) when a kernel cannot restrict itself to targets.
+  void accelerations_of(const double* x, const double* v, double t, double* a, std::size_t len,
+                        std::span<const std::uint32_t> active) override;
   /// The Boris pusher's split: the kernels' magnetic parts as gyro vectors.
   bool split_magnetic(const double* x, const double* v, double t, double* a, double* omega) override;
   /// Derivatives for implicit methods: the kernels' Jacobians, masses, and

@@ -15,6 +15,7 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -155,6 +156,11 @@ class ForceKernel {
   /// Adds this kernel's acceleration to a (a state_len() block: 3*stride,
   /// or 6*stride with spins, whose rows 3..5 take angular accelerations).
   virtual void accumulate(const ForceState& s, double* a) const = 0;
+  /// Block time steps: adds the accelerations of the listed targets only
+  /// (their rows of a), every particle acting on them, for kernels that say
+  /// so in accumulates_subsets(): forces of the positions alone, no state.
+  virtual bool accumulates_subsets() const { return false; }
+  virtual void accumulate_subset(const ForceState& s, double* a, std::span<const std::uint32_t> targets) const;
   virtual bool has_potential() const { return false; }
   virtual double potential(const ForceState&) const { return 0.0; }
   /// Adds each particle's share of potential() to e (n values; a pair's
@@ -224,5 +230,9 @@ class ForceKernel {
   /// Extra named diagnostics of the state (columns of diagnostics.csv).
   virtual void measures(const ForceState& /*s*/, std::vector<std::pair<std::string, double>>& /*out*/) const {}
 };
+
+inline void ForceKernel::accumulate_subset(const ForceState&, double*, std::span<const std::uint32_t>) const {
+  throw std::logic_error(std::string(name()) + ": cannot evaluate the accelerations of a subset of particles");
+}
 
 }  // namespace partix

@@ -45,6 +45,8 @@ class DirectGravity final : public ForceKernel {
   std::string_view name() const override { return "gravity_direct"; }
   std::string describe() const override;
   void accumulate(const ForceState& s, double* a) const override;
+  bool accumulates_subsets() const override { return true; }
+  void accumulate_subset(const ForceState& s, double* a, std::span<const std::uint32_t> targets) const override;
   bool has_potential() const override { return true; }
   double potential(const ForceState& s) const override;
   /// Potential per unit mass at each particle (phi_i), for tests.
@@ -74,6 +76,8 @@ class BarnesHutGravity final : public ForceKernel {
     return k;
   }
   void accumulate(const ForceState& s, double* a) const override;
+  bool accumulates_subsets() const override { return true; }
+  void accumulate_subset(const ForceState& s, double* a, std::span<const std::uint32_t> targets) const override;
   bool has_potential() const override { return true; }
   double potential(const ForceState& s) const override;
   /// Potential per unit mass at each particle (phi_i), for tests.
@@ -85,7 +89,9 @@ class BarnesHutGravity final : public ForceKernel {
   const GravityStats& stats() const { return stats_; }
 
  private:
-  void evaluate(const ForceState& s, double* a, double* phi) const;
+  /// active: null, or one flag a particle (store order) for the targets
+  /// whose accelerations are wanted (block time steps); phi then null.
+  void evaluate(const ForceState& s, double* a, double* phi, const std::uint8_t* active = nullptr) const;
   const double* current_potentials(const ForceState& s, std::vector<double>& own) const;
   GravityDesc d_;
   mutable GravityStats stats_;

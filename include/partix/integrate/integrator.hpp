@@ -48,6 +48,19 @@ class Derivatives {
   /// drifts exactly and takes out of the kicks.
   virtual KeplerPart kepler_part() const { return {}; }
 
+  /// For block time steps: writes the accelerations of the listed
+  /// particles (their three rows of a; other rows untouched) at the state
+  /// (x, v, t), every particle acting on them. Only systems whose kernels
+  /// all restrict themselves to targets (ForceKernel::accumulates_subsets)
+  /// take block steps; the default evaluates everything.
+  virtual void accelerations_of(const double* x, const double* v, double t, double* a, std::size_t len,
+                                std::span<const std::uint32_t> active) {
+    std::vector<double> all(len);
+    accelerations(x, v, t, all.data());
+    const std::size_t stride = len / 3;
+    for (const std::uint32_t i : active)
+      for (int c = 0; c < 3; ++c) a[c * stride + i] = all[c * stride + i];
+  }
   /// For the Boris pusher: writes into a the accelerations of every force
   /// but the magnetic part (q/m) v x B, and into omega (3*stride) the gyro
   /// vectors q B / m of that part, at (x, v, t). Returns false when nothing
@@ -68,6 +81,11 @@ struct StepCounters {
   std::int64_t newton_iterations = 0;  ///< Newton iterations (implicit methods)
   std::int64_t cg_iterations = 0;      ///< conjugate-gradient iterations (implicit methods)
   std::int64_t cg_unconverged = 0;     ///< linear solves that stopped at the iteration limit (round-off bound)
+  /// Block time steps: particle accelerations evaluated (a full evaluation
+  /// counts every particle), against particles times sub-steps for one step
+  /// shared by all.
+  std::int64_t particle_evaluations = 0;
+  std::int64_t substeps = 0;  ///< block time steps: sub-steps of the smallest occupied bin taken
 };
 
 /// The phase-space state of one step: the integrator reads the step's start

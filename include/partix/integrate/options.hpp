@@ -66,11 +66,26 @@ struct WhDesc {
   static bool valid_corrector(int k) { return k == 0 || k == 3 || k == 5 || k == 7 || k == 11 || k == 17; }
 };
 
+/// Block individual time steps ([simulation.block], `block-leapfrog`).
+struct BlockDesc {
+  /// Accuracy parameter of dt_i = sqrt(2 eta length / |a_i|); GADGET's
+  /// ErrTolIntAccuracy, whose usual value this is.
+  double eta = 0.025;
+  /// The length of the criterion; 0: the gravity kernel's softening, set
+  /// by build_system (a scene file with neither is refused). Left at 0 in
+  /// a hand-made integrator, there is no criterion: every particle takes dt.
+  double length = 0.0;
+  /// Deepest bin: steps down to dt / 2^max_level, in 1..30; a particle
+  /// that wants less is held there (and counted in the diagnostics).
+  int max_level = 16;
+};
+
 struct IntegratorOptions {
   AdaptiveDesc adaptive{};
   ImplicitDesc implicit{};
   Ias15Desc ias15{};
   WhDesc wh{};
+  BlockDesc block{};
 };
 
 }  // namespace partix
