@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <limits>
 
+#include "partix/forces/uniform_field.hpp"
 #include "partix/integrate/block_leapfrog.hpp"
 #include "partix/partix_scene.hpp"
 #include "test_util.hpp"
@@ -183,6 +184,23 @@ TEST(BlockSteps, ResumesFromACheckpointWithTheSameBits) {
   for (int k = 0; k < 3; ++k) resumed->step();
   EXPECT_EQ(test::state_hash(resumed->store()), test::state_hash(straight->store()));
   std::filesystem::remove(path);
+}
+
+// A kernel that cannot restrict itself to targets is refused when the
+// system is built (a C++ host's too), not when a bin first splits; so is a
+// kernel with torques. Without a length there is no criterion: every
+// particle takes dt, which any kernel serves.
+TEST(BlockSteps, KernelsWithoutSubsetsAreRefusedWhenTheyWouldNeedThem) {
+  auto sys = build_system(block(galaxy(300, 50, 150), 0.04, 0.005));
+  EXPECT_THROW(sys->add_kernel(std::make_unique<UniformField>(UniformFieldDesc{})), SceneError);
+  SceneDesc cloth = load_scene(std::string(PARTIX_SCENES) + "/rope.toml");
+  cloth.system.integrator = "block-leapfrog";
+  EXPECT_NO_THROW(build_system(cloth));  // no gravity, no length: leapfrog
+  cloth.system.integrator_options.block.length = 0.1;
+  EXPECT_THROW(build_system(cloth), SceneError);
+  EXPECT_THROW(BlockLeapfrog({.eta = 0.0}), std::invalid_argument);
+  EXPECT_THROW(BlockLeapfrog({.max_level = 31}), std::invalid_argument);
+  EXPECT_THROW(BlockLeapfrog({.length = -1.0}), std::invalid_argument);
 }
 
 }  // namespace

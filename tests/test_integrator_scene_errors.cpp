@@ -31,8 +31,8 @@ TEST(IntegratorSceneErrors, AdaptiveKeys) {
   EXPECT_HAS(error_of(head + "factor_max = 0.5\n"), "'simulation.adaptive.factor_max': expected a number > 1");
   EXPECT_HAS(error_of(head + "max_rejections = 0\n"), "'simulation.adaptive.max_rejections'");
   EXPECT_HAS(error_of(head + "base = \"dopri5\"\n"),
-             "'simulation.adaptive.base': expected one of \"backward-euler\", \"blanes-moan6\", \"block-leapfrog\", "
-             "\"boris\", \"euler\"");
+             "'simulation.adaptive.base': expected one of \"backward-euler\", \"blanes-moan6\", \"boris\", "
+             "\"euler\"");
   EXPECT_HAS(error_of(head + "richardson = 1\n"), "'simulation.adaptive.richardson': expected true or false");
   EXPECT_HAS(error_of(head + "tolerance = 1e-6\n"),
              "bad.toml:4:13: key 'simulation.adaptive.tolerance': unknown key (known keys here: atol, base");

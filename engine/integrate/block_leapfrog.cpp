@@ -10,6 +10,15 @@
 
 namespace partix {
 
+BlockLeapfrog::BlockLeapfrog(const BlockDesc& d) : d_(d) {
+  if (!(d.eta > 0.0) || !std::isfinite(d.eta))
+    throw std::invalid_argument("block-leapfrog: eta must be a finite number > 0, got " + std::to_string(d.eta));
+  if (!(d.length >= 0.0) || !std::isfinite(d.length))
+    throw std::invalid_argument("block-leapfrog: length must be a finite number >= 0, got " + std::to_string(d.length));
+  if (d.max_level < 1 || d.max_level > 30)
+    throw std::invalid_argument("block-leapfrog: max_level must be in 1..30, got " + std::to_string(d.max_level));
+}
+
 int BlockLeapfrog::level_for(double a_norm, double dt) const {
   // At rest, NaN (the system's finite check reports it), or no length (a
   // C++ host's default; scene files are refused without one): the whole step.

@@ -42,7 +42,8 @@ void read_adaptive(Keys& r, AdaptiveDesc& d) {
   d.max_rejections = static_cast<int>(r.integer("max_rejections", d.max_rejections, 1, 100000));
   std::vector<std::string_view> fixed;
   for (const IntegratorPlugin& p : registry().integrators.all())
-    if (p.family != IntegratorFamily::Adaptive) fixed.push_back(p.doc.name);
+    // Block steps take many sub-steps of their own: not a base to double.
+    if (p.family != IntegratorFamily::Adaptive && p.doc.name != "block-leapfrog") fixed.push_back(p.doc.name);
   d.base = r.choice("base", d.base, fixed);
   d.richardson = r.boolean("richardson", d.richardson);
   r.finish();
@@ -267,10 +268,13 @@ SceneDesc read_document(const toml::table& doc, const std::string& file, detail:
     for (std::size_t k = 0; k < s.forces.size(); ++k) s.forces[k].check(s, *force_keys[k]);
     // Block steps evaluate subsets of targets, which gravity alone does,
     // and measure their criterion in a length.
-    if (s.system.integrator == "block-leapfrog")
+    if (s.system.integrator == "block-leapfrog") {
+      bool length = s.system.integrator_options.block.length > 0.0;
+      for (const ForceDesc& f : s.forces)
+        if (const GravityDesc* g = f.get_if<GravityDesc>(); g && g->softening > 0.0) length = true;
       for (std::size_t k = 0; k < s.forces.size(); ++k) {
-        if (const GravityDesc* g = s.forces[k].get_if<GravityDesc>(); g) {
-          if (!(g->softening > 0.0) && !(s.system.integrator_options.block.length > 0.0))
+        if (s.forces[k].get_if<GravityDesc>()) {
+          if (!length)
             force_keys[k]->fail("softening",
                                 "block-leapfrog's step criterion dt_i = sqrt(2 eta length / |a_i|) takes the "
                                 "softening as its length: expected softening > 0, or simulation.block.length > 0");
@@ -281,6 +285,7 @@ SceneDesc read_document(const toml::table& doc, const std::string& file, detail:
                             "particles at a time, which only gravity can: expected type = \"gravity\", got \"" +
                                 std::string(s.forces[k].type()) + "\" (or another integrator)");
       }
+    }
     for (std::size_t k = 0; k < s.generators.size(); ++k) s.generators[k].check(s, *generator_keys[k]);
   });
   return s;

@@ -29,9 +29,15 @@ void System::add_kernel(std::unique_ptr<ForceKernel> k) {
   if (integrator_->needs_jacobian() && !k->has_jacobian())
     throw SceneError("force kernel '" + std::string(k->name()) + "' cannot supply a Jacobian, which integrator '" +
                      desc_.integrator + "' needs; choose an explicit, symplectic or adaptive integrator");
+  // Block steps with a criterion (a length) evaluate subsets of targets;
+  // without one every particle takes dt and any kernel serves.
+  if (desc_.integrator == "block-leapfrog" && desc_.integrator_options.block.length > 0.0 && !k->accumulates_subsets())
+    throw SceneError("force kernel '" + std::string(k->name()) +
+                     "' cannot evaluate the forces on a subset of particles, which integrator 'block-leapfrog' "
+                     "needs (only gravity can); choose another integrator");
   const KernelNeeds needs = k->needs();
   if (needs.spin) {
-    if (desc_.integrator == "boris" || desc_.integrator == "wh")
+    if (desc_.integrator == "boris" || desc_.integrator == "wh" || desc_.integrator == "block-leapfrog")
       throw SceneError("force kernel '" + std::string(k->name()) + "' applies torques, which integrator '" +
                        desc_.integrator +
                        "' does not integrate; choose an explicit, symplectic or adaptive integrator");
@@ -479,6 +485,11 @@ void System::accelerations_of(const double* x, const double* v, double t, double
   // Every particle at once is a full evaluation: it also fills the
   // potential caches, so a block step's closing evaluation (all bins end
   // together) leaves the diagnostics a current potential.
+  const std::size_t st = len / 3;
+  if (store_.size() == 0) {  // particles() = 0 reads as "every slot": padding only
+    for (const std::uint32_t i : active) a[i] = a[st + i] = a[2 * st + i] = 0.0;
+    return;
+  }
   if (active.size() == store_.size()) {
     evaluate(x, v, t, a, false);
     return;
@@ -489,7 +500,6 @@ void System::accelerations_of(const double* x, const double* v, double t, double
                              "' cannot evaluate the accelerations of a subset of particles");
   ++evaluations_;
   if (!octree_planned_) plan_octree();
-  const std::size_t st = len / 3;
   for (const std::uint32_t i : active) a[i] = a[st + i] = a[2 * st + i] = 0.0;
   if (octree_) build_octree(x);  // a new epoch: the potential caches are stale from here
   for (std::size_t k = 0; k < kernels_.size(); ++k) {

@@ -32,7 +32,9 @@ namespace partix {
 
 class BlockLeapfrog final : public Integrator {
  public:
-  explicit BlockLeapfrog(const BlockDesc& d) : d_(d) {}
+  /// Refuses (std::invalid_argument) eta <= 0, length < 0 and max_level
+  /// outside 1..30, as the scene loader does.
+  explicit BlockLeapfrog(const BlockDesc& d);
   std::string_view name() const override { return "block-leapfrog"; }
   std::string_view doc() const override {
     return "kick-drift-kick leapfrog with block (power-of-two) individual time steps, dt_i = sqrt(2 eta length / "
