@@ -14,6 +14,7 @@
 
 #include "partix/forces/uniform_field.hpp"
 #include "partix/integrate/block_leapfrog.hpp"
+#include "partix/integrate/stability.hpp"
 #include "partix/partix_scene.hpp"
 #include "test_util.hpp"
 
@@ -184,6 +185,14 @@ TEST(BlockSteps, ResumesFromACheckpointWithTheSameBits) {
   for (int k = 0; k < 3; ++k) resumed->step();
   EXPECT_EQ(test::state_hash(resumed->store()), test::state_hash(straight->store()));
   std::filesystem::remove(path);
+}
+
+// The stability advisor bounds the longest step, dt, by leapfrog's limit.
+TEST(BlockSteps, StabilityLimitIsLeapfrogsForTheLongestStep) {
+  IntegratorOptions o;
+  o.block = {.eta = 0.005, .length = 0.02};
+  EXPECT_EQ(oscillator_stability_limit("block-leapfrog", o), oscillator_stability_limit("leapfrog"));
+  EXPECT_NEAR(oscillator_stability_limit("block-leapfrog", o), 2.0, 0.05);
 }
 
 // A kernel that cannot restrict itself to targets is refused when the

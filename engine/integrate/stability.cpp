@@ -35,6 +35,11 @@ class UnitOscillator final : public Derivatives {
 // linear, so its columns are the steps from (1, 0) and (0, 1).
 double amplification(const IntegratorPlugin& p, const IntegratorOptions& o, double h) {
   IntegratorOptions pinned = o;
+  // Block steps: each particle takes leapfrog steps of dt / 2^b <= dt, so
+  // the longest, dt, is the one to bound. Without a length the method is
+  // exactly that map; with one its bins would depend on the state and the
+  // two columns below would not describe one linear map.
+  pinned.block.length = 0.0;
   if (p.family == IntegratorFamily::Adaptive) {
     // Every step accepted at exactly h: the tolerance can never bind.
     pinned.adaptive.rtol = 0.5;
