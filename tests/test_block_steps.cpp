@@ -207,6 +207,9 @@ TEST(BlockSteps, KernelsWithoutSubsetsAreRefusedWhenTheyWouldNeedThem) {
   EXPECT_NO_THROW(build_system(cloth));  // no gravity, no length: leapfrog
   cloth.system.integrator_options.block.length = 0.1;
   EXPECT_THROW(build_system(cloth), SceneError);
+  IntegratorOptions doubling;
+  doubling.adaptive.base = "block-leapfrog";  // its sub-steps are not one fixed step to double
+  EXPECT_THROW(make_integrator("doubling", doubling), std::invalid_argument);
   EXPECT_THROW(BlockLeapfrog({.eta = 0.0}), std::invalid_argument);
   EXPECT_THROW(BlockLeapfrog({.max_level = 31}), std::invalid_argument);
   EXPECT_THROW(BlockLeapfrog({.length = -1.0}), std::invalid_argument);

@@ -183,7 +183,7 @@ StepResult EmbeddedRk::step(PhaseSpace& s, bool a_valid, Derivatives& d, double 
 
 StepDoubling::StepDoubling(const IntegratorOptions& o) : desc_(o.adaptive), base_(make_integrator(o.adaptive.base, o)) {
   const AdaptiveDesc& d = desc_;
-  if (!base_ || d.base == "doubling" || d.base == "dopri5" || d.base == "bs32")
+  if (!base_ || d.base == "doubling" || d.base == "dopri5" || d.base == "bs32" || d.base == "block-leapfrog")
     throw std::invalid_argument("step doubling: base '" + d.base + "' is not a fixed-step integrator");
   // The two-half-step solution's local error is O(h^(p+1)).
   ctl_ = std::make_unique<detail::Controller>(d, base_->order() + 1);
