@@ -60,9 +60,9 @@ StepResult BlockLeapfrog::step(PhaseSpace& s, bool a_valid, Derivatives& d, doub
       kick(i, 0.5 * std::ldexp(dt, -level_[i]));  // every step opens at t
     }
   });
-  occupancy_.assign(static_cast<std::size_t>(L) + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) ++occupancy_[level_[i]];
-  std::vector<std::int64_t> count = occupancy_;
+  std::vector<std::int64_t>& count = count_;
+  count.assign(static_cast<std::size_t>(L) + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) ++count[level_[i]];
   std::int64_t T = 0;
   while (T < total) {
     // The next boundary of an occupied bin; the deepest one's grid holds

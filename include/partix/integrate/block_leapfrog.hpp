@@ -46,15 +46,13 @@ class BlockLeapfrog final : public Integrator {
   const BlockDesc& desc() const { return d_; }
   /// The bin whose step suits an acceleration of magnitude |a| (0: dt).
   int level_for(double a_norm, double dt) const;
-  /// Particles in each bin at the last step's start (index: bin).
-  const std::vector<std::int64_t>& occupancy() const { return occupancy_; }
 
  private:
   BlockDesc d_;
   StepCounters counters_;
   std::vector<std::uint8_t> level_;
   std::vector<std::uint32_t> active_;
-  std::vector<std::int64_t> occupancy_;
+  std::vector<std::int64_t> count_;  ///< particles in each bin
 };
 
 }  // namespace partix
