@@ -138,10 +138,14 @@ EnergyRun energy_run(const SceneDesc& s, int steps) {
 // Barnes-Hut): with exact forces the particles in the long bins keep a
 // larger error (see the README, "Block time steps").
 TEST(BlockSteps, GalaxyIsMoreAccurateThanOneSharedStepAtLessWork) {
-  SceneDesc s = galaxy(1800, 300, 900);
+  // Sanitizer builds take N = 1,000 (direct summation under TSan is ~100x
+  // slower); there the inequalities hold too: 6.5e-5 against 1.7e-4, an
+  // acceleration ratio of 0.70.
+  const std::int64_t n = kReduced ? 1000 : 3000;  // disk : bulge : halo = 6 : 1 : 3
+  SceneDesc s = galaxy(6 * n / 10, n / 10, 3 * n / 10);
   s.forces[0].get_if<GravityDesc>()->solver = GravitySolver::Direct;
   // 4 time units in every build: over one, the shared step's error has not
-  // grown past the block run's yet (1.1e-5 against 1.6e-5).
+  // grown past the block run's yet (1.1e-5 against 1.6e-5 at N = 3,000).
   const double T = 4.0;
   const EnergyRun b = energy_run(block(s, 0.04, 0.005), static_cast<int>(std::lround(T / 0.04)));
   s.system.dt = 0.01;
@@ -151,9 +155,9 @@ TEST(BlockSteps, GalaxyIsMoreAccurateThanOneSharedStepAtLessWork) {
   s.system.dt = 0.005;
   const EnergyRun fine = kReduced ? EnergyRun{} : energy_run(s, static_cast<int>(std::lround(T / 0.005)));
   std::printf(
-      "galaxy N = 3000, direct, T = %g: block (dt 0.04, eta 0.005) max |dE/E| %.3g at %.4g accelerations per "
+      "galaxy N = %lld, direct, T = %g: block (dt 0.04, eta 0.005) max |dE/E| %.3g at %.4g accelerations per "
       "unit time; shared dt = 0.01: %.3g at %.4g; shared dt = 0.005: %.3g at %.4g\n",
-      T, b.max_error, b.accelerations_per_time, shared.max_error, shared.accelerations_per_time, fine.max_error,
+      static_cast<long long>(n), T, b.max_error, b.accelerations_per_time, shared.max_error, shared.accelerations_per_time, fine.max_error,
       fine.accelerations_per_time);
   EXPECT_LT(b.max_error, shared.max_error);
   EXPECT_LT(b.accelerations_per_time, 0.75 * shared.accelerations_per_time);
