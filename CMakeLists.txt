@@ -68,6 +68,23 @@ if(PARTIX_PYTHON)
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 endif()
 
+# Runs past one machine (engine/mpi, partix::mpi, include/partix/mpi):
+# Debian's OpenMPI. On when found, except in the sanitizer builds (neither
+# sanitizer sees inside an uninstrumented libmpi, and OpenMPI's own
+# allocations at exit read as leaks).
+set(_partix_mpi_default OFF)
+if(NOT PARTIX_SANITIZE)
+  set(MPI_CXX_SKIP_MPICXX ON)  # the C bindings only: the C++ ones left MPI-3
+  find_package(MPI QUIET COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(_partix_mpi_default ON)
+  endif()
+endif()
+option(PARTIX_MPI "Build the MPI engine (partix::mpi) and mpirun support in partix" ${_partix_mpi_default})
+if(PARTIX_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+endif()
+
 add_subdirectory(engine)
 if(PARTIX_PYTHON)
   add_subdirectory(python)

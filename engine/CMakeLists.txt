@@ -39,6 +39,16 @@ target_link_libraries(partix_scene
   PUBLIC partix
   PRIVATE tomlplusplus::tomlplusplus HDF5::HDF5 PNG::PNG pugixml::pugixml $<BUILD_INTERFACE:partix_flags>)
 
+# The distributed engine: MPI ranks around the single-rank one.
+if(PARTIX_MPI)
+  file(GLOB PARTIX_MPI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi/*.cpp)
+  list(SORT PARTIX_MPI_SOURCES)
+  add_library(partix_mpi ${PARTIX_MPI_SOURCES})
+  add_library(partix::mpi ALIAS partix_mpi)
+  set_target_properties(partix_mpi PROPERTIES EXPORT_NAME mpi)
+  target_link_libraries(partix_mpi PUBLIC partix MPI::MPI_CXX PRIVATE $<BUILD_INTERFACE:partix_flags>)
+endif()
+
 if(PARTIX_BUILD_CLI)
   find_package(CLI11 REQUIRED)
   file(GLOB _cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)

@@ -13,6 +13,7 @@ add_executable(partix_tests
   test_scale.cpp
   test_hello.cpp
   test_gravity.cpp
+  test_gravity_let.cpp
   test_initial_conditions.cpp
   test_stability.cpp
   test_adaptive.cpp
@@ -119,4 +120,25 @@ set_tests_properties(outputs.yt_load PROPERTIES SKIP_RETURN_CODE 77)
 if(DOXYGEN_FOUND)
   add_test(NAME docs.doxygen COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target docs)
   set_tests_properties(docs.doxygen PROPERTIES LABELS docs TIMEOUT 300)
+endif()
+
+# The distributed engine under mpirun (label mpi): one run of every test on
+# each rank count, oversubscribed (2 cores here). Ranks that wait yield the
+# core; CMA single copies are off (containers forbid ptrace between ranks).
+if(PARTIX_MPI)
+  set(PARTIX_MPI_TEST_RANKS "1;2;3;4" CACHE STRING "Rank counts the mpi tests run on")
+  add_executable(partix_mpi_tests mpi/main.cpp mpi/test_distributed.cpp)
+  target_link_libraries(partix_mpi_tests PRIVATE partix_mpi partix_scene GTest::gtest partix_flags)
+  target_compile_definitions(partix_mpi_tests PRIVATE PARTIX_SCENES="${PROJECT_SOURCE_DIR}/scenes")
+  foreach(np IN LISTS PARTIX_MPI_TEST_RANKS)
+    add_test(NAME mpi.ranks_${np}
+      COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe --allow-run-as-root
+              ${MPIEXEC_PREFLAGS} $<TARGET_FILE:partix_mpi_tests> ${MPIEXEC_POSTFLAGS})
+    set(_procs ${np})
+    if(np GREATER 2)
+      set(_procs 2)
+    endif()
+    set_tests_properties(mpi.ranks_${np} PROPERTIES LABELS mpi PROCESSORS ${_procs} TIMEOUT 900
+      ENVIRONMENT "OMPI_MCA_mpi_yield_when_idle=1;OMPI_MCA_btl_vader_single_copy_mechanism=none")
+  endforeach()
 endif()

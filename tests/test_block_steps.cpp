@@ -157,8 +157,8 @@ TEST(BlockSteps, GalaxyIsMoreAccurateThanOneSharedStepAtLessWork) {
   std::printf(
       "galaxy N = %lld, direct, T = %g: block (dt 0.04, eta 0.005) max |dE/E| %.3g at %.4g accelerations per "
       "unit time; shared dt = 0.01: %.3g at %.4g; shared dt = 0.005: %.3g at %.4g\n",
-      static_cast<long long>(n), T, b.max_error, b.accelerations_per_time, shared.max_error, shared.accelerations_per_time, fine.max_error,
-      fine.accelerations_per_time);
+      static_cast<long long>(n), T, b.max_error, b.accelerations_per_time, shared.max_error,
+      shared.accelerations_per_time, fine.max_error, fine.accelerations_per_time);
   EXPECT_LT(b.max_error, shared.max_error);
   EXPECT_LT(b.accelerations_per_time, 0.75 * shared.accelerations_per_time);
 }

@@ -13,6 +13,7 @@
 #include "gravity_sums.hpp"
 #include "partix/core/parallel.hpp"
 #include "partix/forces/gravity.hpp"
+#include "partix/forces/gravity_let.hpp"
 #include "partix/spatial/octree.hpp"
 
 namespace partix {
@@ -51,11 +52,22 @@ class List {
       std::fill_n(points_[3].data() + np_, k, static_cast<T>(t.uniform_mass()));
     np_ += k;
   }
-  void add_cell(const OctreeCell& c, const OctreeMoments& mo, bool quadrupole) {
+  // Another process's particles (a locally essential tree's opened leaf).
+  void add_points(const LetPoint* p, std::size_t k) {
+    reserve(points_, cap_p_, np_ + k, kPoint);
+    for (std::size_t i = 0; i < k; ++i) {
+      points_[0][np_ + i] = static_cast<T>(p[i].x - o_[0]);
+      points_[1][np_ + i] = static_cast<T>(p[i].y - o_[1]);
+      points_[2][np_ + i] = static_cast<T>(p[i].z - o_[2]);
+      points_[3][np_ + i] = static_cast<T>(p[i].m);
+    }
+    np_ += k;
+  }
+  void add_cell(const double* com, double mass, const double* quad, bool quadrupole) {
     reserve(cells_, cap_c_, nc_ + 1, kCell);
-    for (int d = 0; d < 3; ++d) cells_[d][nc_] = static_cast<T>(c.com[d] - o_[d]);
-    cells_[3][nc_] = static_cast<T>(mo.mass);
-    for (int j = 0; j < 6; ++j) cells_[4 + j][nc_] = static_cast<T>(quadrupole ? mo.quad[j] : 0.0);
+    for (int d = 0; d < 3; ++d) cells_[d][nc_] = static_cast<T>(com[d] - o_[d]);
+    cells_[3][nc_] = static_cast<T>(mass);
+    for (int j = 0; j < 6; ++j) cells_[4 + j][nc_] = static_cast<T>(quadrupole ? quad[j] : 0.0);
     ++nc_;
   }
   std::size_t points() const { return np_; }
@@ -101,12 +113,33 @@ void walk(const Octree& t, const OctreeNode& group, bool quadrupole, List<T>& L)
   const auto n = static_cast<std::uint32_t>(t.cells().size());
   for (std::uint32_t k = 0; k < n;) {
     if (detail::box_dist2(cells[k].com, group.lo, group.hi) > cells[k].open2) {
-      L.add_cell(cells[k], t.moments()[k], quadrupole);
+      L.add_cell(cells[k].com, t.moments()[k].mass, t.moments()[k].quad, quadrupole);
       k = skip[k];
     } else if (skip[k] == k + 1) {  // a leaf
       L.add_points(t, t.nodes()[k].begin, t.nodes()[k].end);
       ++k;
     } else {
+      ++k;
+    }
+  }
+}
+
+// The same walk over another process's pruned tree: the group lies inside
+// one of the boxes it was extracted for, so it meets the same nodes as in
+// the whole tree, and a childless node is one every box accepted (taken
+// as a cell should rounding ever say otherwise: its particles are not here).
+template <class T>
+void walk(const LetTree& t, const OctreeNode& group, bool quadrupole, List<T>& L) {
+  const LetNode* nodes = t.nodes.data();
+  const auto n = static_cast<std::uint32_t>(t.nodes.size());
+  for (std::uint32_t k = 0; k < n;) {
+    const LetNode& c = nodes[k];
+    const bool far = detail::box_dist2(c.com, group.lo, group.hi) > c.open2;
+    if (far || (c.next == k + 1 && c.begin == c.end)) {
+      L.add_cell(c.com, c.mass, c.quad, quadrupole);
+      k = c.next;
+    } else {
+      if (c.next == k + 1) L.add_points(t.points.data() + c.begin, c.end - c.begin);
       ++k;
     }
   }
@@ -118,9 +151,13 @@ void walk(const Octree& t, const OctreeNode& group, bool quadrupole, List<T>& L)
 // With active flags (block time steps) only the groups holding an active
 // target walk, and only active targets are summed: the same list, so the
 // same bits as in a full evaluation.
+// Remote trees (other ranks' locally essential trees) extend each group's
+// list after its own tree's entries; the per-particle work, when asked
+// for, is the length of the list each target summed.
 template <class T>
 void walk_groups(const Octree& t, const std::vector<std::uint32_t>& groups, const GravityDesc& d, const ForceState& s,
-                 double* a, double* phi, const std::uint8_t* active, std::vector<double>& work) {
+                 double* a, double* phi, const std::uint8_t* active, std::span<const LetTree> remote,
+                 double* particle_work, std::vector<double>& work) {
   const std::size_t stride = s.stride();
   const double eps2 = d.softening * d.softening, G = d.G;
   oneapi::tbb::enumerable_thread_specific<List<T>> lists;
@@ -138,8 +175,10 @@ void walk_groups(const Octree& t, const std::vector<std::uint32_t>& groups, cons
                                 0.5 * (group.lo[2] + group.hi[2])};
       L.clear(origin);
       walk(t, group, d.quadrupole, L);
+      for (const LetTree& r : remote) walk(r, group, d.quadrupole, L);
       const detail::CellList<T> cells = L.cell_list();
-      work[g] = static_cast<double>(targets) * static_cast<double>(L.points() + L.cells());
+      const auto length = static_cast<double>(L.points() + L.cells());
+      work[g] = static_cast<double>(targets) * length;
       for (std::uint32_t k = group.begin; k < group.end; ++k) {
         if (active && !active[t.index(k)]) continue;
         const T xi = static_cast<T>(t.sx()[k] - origin[0]), yi = static_cast<T>(t.sy()[k] - origin[1]),
@@ -148,6 +187,7 @@ void walk_groups(const Octree& t, const std::vector<std::uint32_t>& groups, cons
             detail::sum_points(L.p(0), L.p(1), L.p(2), L.p(3), L.points(), xi, yi, zi, static_cast<T>(eps2));
         const detail::GravitySum pc = detail::sum_cells(cells, xi, yi, zi, static_cast<T>(eps2));
         const std::uint32_t i = t.index(k);
+        if (particle_work) particle_work[i] = length;
         if (a)
           for (int c = 0; c < 3; ++c) a[c * stride + i] += G * (pp.a[c] + pc.a[c]);
         // The self pair (r = eps) is removed as in direct summation.
@@ -159,7 +199,8 @@ void walk_groups(const Octree& t, const std::vector<std::uint32_t>& groups, cons
 
 }  // namespace
 
-void BarnesHutGravity::evaluate(const ForceState& s, double* a, double* phi, const std::uint8_t* active) const {
+void BarnesHutGravity::evaluate(const ForceState& s, double* a, double* phi, const std::uint8_t* active,
+                                std::span<const LetTree> remote, double* particle_work) const {
   using clock = std::chrono::steady_clock;
   if (!s.octree) throw std::logic_error("gravity_barnes_hut: evaluated without the system's octree");
   const auto t1 = clock::now();
@@ -167,9 +208,9 @@ void BarnesHutGravity::evaluate(const ForceState& s, double* a, double* phi, con
   const std::vector<std::uint32_t> leaves = detail::find_groups(t, static_cast<std::uint32_t>(d_.group_size));
   std::vector<double> work(leaves.size());
   if (d_.precision == GravityPrecision::Mixed)
-    walk_groups<float>(t, leaves, d_, s, a, phi, active, work);
+    walk_groups<float>(t, leaves, d_, s, a, phi, active, remote, particle_work, work);
   else
-    walk_groups<double>(t, leaves, d_, s, a, phi, active, work);
+    walk_groups<double>(t, leaves, d_, s, a, phi, active, remote, particle_work, work);
   const auto t2 = clock::now();
   stats_.interactions = 0.0;
   for (double w : work) stats_.interactions += w;
@@ -178,6 +219,11 @@ void BarnesHutGravity::evaluate(const ForceState& s, double* a, double* phi, con
 }
 
 void BarnesHutGravity::accumulate(const ForceState& s, double* a) const { evaluate(s, a, s.potential); }
+
+void BarnesHutGravity::accumulate_with(const ForceState& s, double* a, double* phi, std::span<const LetTree> remote,
+                                       double* particle_work) const {
+  evaluate(s, a, phi, nullptr, remote, particle_work);
+}
 
 void BarnesHutGravity::accumulate_subset(const ForceState& s, double* a, std::span<const std::uint32_t> targets) const {
   std::vector<std::uint8_t> active(s.n(), 0);

@@ -7,24 +7,14 @@
 #include <cmath>
 #include <limits>
 
+#include "morton.hpp"
 #include "partix/core/parallel.hpp"
 
 namespace partix {
 namespace {
 
-constexpr int kBits = 21;  // per dimension: 63-bit keys
-constexpr std::uint64_t kCells = 1ull << kBits;
-
-// Spreads the low 21 bits of v so that bit k moves to bit 3k.
-std::uint64_t spread(std::uint64_t v) {
-  v &= 0x1fffff;
-  v = (v | v << 32) & 0x1f00000000ffffull;
-  v = (v | v << 16) & 0x1f0000ff0000ffull;
-  v = (v | v << 8) & 0x100f00f00f00f00full;
-  v = (v | v << 4) & 0x10c30c30c30c30c3ull;
-  v = (v | v << 2) & 0x1249249249249249ull;
-  return v;
-}
+constexpr int kBits = detail::kMortonBits;  // per dimension: 63-bit keys
+constexpr std::uint64_t kCells = detail::kMortonCells;
 
 struct Box {
   double lo[3], hi[3];
@@ -52,10 +42,16 @@ Box bounding_box(const double* x, const double* y, const double* z, std::size_t 
 
 }  // namespace
 
-void Octree::compute_keys(const double* x, const double* y, const double* z, std::size_t n) {
-  const Box box = bounding_box(x, y, z, n);
+void Octree::compute_keys(const double* x, const double* y, const double* z, std::size_t n, const OctreeFrame* frame) {
+  Box box{};
   double side = 0.0;
-  for (int d = 0; d < 3; ++d) side = std::max(side, box.hi[d] - box.lo[d]);
+  if (frame) {
+    for (int d = 0; d < 3; ++d) box.lo[d] = frame->lo[d];
+    side = frame->side;
+  } else {
+    box = bounding_box(x, y, z, n);
+    for (int d = 0; d < 3; ++d) side = std::max(side, box.hi[d] - box.lo[d]);
+  }
   // A cube (not the box) keeps cells cubic; the factor keeps the far face
   // inside the last cell.
   const double scale = side > 0.0 ? (static_cast<double>(kCells) * (1.0 - 1e-12)) / side : 0.0;
@@ -65,8 +61,10 @@ void Octree::compute_keys(const double* x, const double* y, const double* z, std
     for (std::size_t i = b; i < e; ++i) {
       std::uint64_t key = 0;
       for (int d = 0; d < 3; ++d) {
-        const auto cell = static_cast<std::uint64_t>(std::min((c[d][i] - box.lo[d]) * scale, double(kCells - 1)));
-        key |= spread(cell) << (2 - d);
+        // Clamped on both sides: a frame need not hold every particle.
+        const auto cell =
+            static_cast<std::uint64_t>(std::max(0.0, std::min((c[d][i] - box.lo[d]) * scale, double(kCells - 1))));
+        key |= detail::morton_spread(cell) << (2 - d);
       }
       keys_[i] = {key, static_cast<std::uint32_t>(i)};
     }
@@ -85,7 +83,7 @@ void Octree::build(const double* x, const double* y, const double* z, const doub
     keys_.clear(), sx_.clear(), sy_.clear(), sz_.clear(), sm_.clear();
     return;
   }
-  compute_keys(x, y, z, n);
+  compute_keys(x, y, z, n, p.frame);
   sx_.resize(n), sy_.resize(n), sz_.resize(n);
   // Equal masses are one scalar here as in the store: 8 B/particle less.
   if (m)

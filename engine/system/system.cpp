@@ -65,6 +65,34 @@ void System::add_emitter(const EmitterDesc& e) {
   emitters_.emplace_back(e, desc_.seed, rng_stream(RngDomain::Emitter, emitters_.size()));
 }
 
+void System::replace_kernel(std::size_t i, std::unique_ptr<ForceKernel> k) {
+  if (i >= kernels_.size()) throw std::out_of_range("System::replace_kernel: no kernel " + std::to_string(i));
+  if (k->needs().spin != kernels_[i]->needs().spin)
+    throw std::invalid_argument("System::replace_kernel: the replacement must apply torques exactly where '" +
+                                std::string(kernels_[i]->name()) + "' does");
+  store_.allocate(k->needs().attributes);
+  kernels_[i] = std::move(k);
+  potential_cache_[i].clear();
+  potential_epoch_[i] = 0;
+  a_valid_ = false;
+  neighbors_planned_ = false;
+  octree_planned_ = false;
+}
+
+void System::particles_migrated() {
+  potential_epoch_.assign(potential_epoch_.size(), 0);
+  in_arena([&] {
+    if (neighbors_ && store_.size() > 0) neighbors_->update(positions(), true);
+  });
+}
+
+void System::set_octree_frame(const OctreeFrame* frame) {
+  if (frame)
+    octree_frame_ = *frame;
+  else
+    octree_frame_.reset();
+}
+
 template <class F>
 void System::in_arena(F&& f) const {
   if (oneapi::tbb::task_arena* arena = host_arena_ ? host_arena_ : own_arena_.get())
@@ -393,7 +421,9 @@ void System::build_octree(const double* x) const {
   const std::size_t st = store_.stride();
   const double* m = store_.has(Attr::Mass) ? store_.scalar(Attr::Mass) : nullptr;
   octree_->build(x, x + st, x + 2 * st, m, store_.uniform_mass(), store_.size(),
-                 {.leaf_size = octree_needs_.leaf_size, .theta = octree_needs_.theta});
+                 {.leaf_size = octree_needs_.leaf_size,
+                  .theta = octree_needs_.theta,
+                  .frame = octree_frame_ ? &*octree_frame_ : nullptr});
   ++octree_epoch_;
 }
 

@@ -18,13 +18,10 @@
 #include "partix/integrate/integrator.hpp"
 #include "partix/integrate/options.hpp"
 #include "partix/spatial/neighbor_types.hpp"
+#include "partix/spatial/octree.hpp"
 #include "partix/system/collider.hpp"
 #include "partix/system/emitter.hpp"
 #include "partix/system/profile.hpp"
-
-namespace partix {
-class Octree;
-}
 
 namespace partix {
 
@@ -98,6 +95,18 @@ class System final : public Derivatives {
 
   /// Set-up. Each addition allocates the attributes it declares.
   void add_kernel(std::unique_ptr<ForceKernel> k);
+  /// Puts k in the place of kernel i (an MPI run's gravity over every rank
+  /// for the scene's own); accelerations are evaluated afresh.
+  void replace_kernel(std::size_t i, std::unique_ptr<ForceKernel> k);
+  /// Another process moved rows in and out of the store with their
+  /// accelerations (the MPI domain decomposition): neighbour search and
+  /// the potential caches follow; the accelerations stay valid, so the
+  /// next leapfrog step needs no extra evaluation (the octree is built
+  /// from each evaluated state anyway).
+  void particles_migrated();
+  /// The cube the octree takes its keys in from now on (null: each
+  /// state's own bounding cube, the default). MPI ranks share one.
+  void set_octree_frame(const OctreeFrame* frame);
   void add_collider(std::unique_ptr<Collider> c) { colliders_.push_back(std::move(c)); }
   void add_emitter(const EmitterDesc& e);
   /// Called in the observe phase after every step (and by observe_now()).
@@ -247,6 +256,7 @@ class System final : public Derivatives {
   OctreeNeeds octree_needs_{};
   bool octree_planned_ = false;
   mutable std::unique_ptr<Octree> octree_;
+  std::optional<OctreeFrame> octree_frame_{};
   mutable std::uint64_t octree_epoch_ = 0;  ///< builds so far
   mutable std::vector<std::vector<double>> potential_cache_;
   mutable std::vector<std::uint64_t> potential_epoch_;  ///< octree build each cache belongs to (0: none)

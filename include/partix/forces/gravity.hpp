@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "partix/forces/force_kernel.hpp"
+#include "partix/forces/gravity_let.hpp"
 #include "partix/plugin/descs.hpp"
 
 namespace partix {
@@ -87,11 +88,19 @@ class BarnesHutGravity final : public ForceKernel {
   KeplerPart kepler_part() const override { return {.G = d_.G}; }
   const GravityDesc& desc() const { return d_; }
   const GravityStats& stats() const { return stats_; }
+  /// Forces (a, added) and potentials (phi, written; either may be null) of
+  /// this process's particles and of other processes' locally essential
+  /// trees (forces/gravity_let.hpp) on this process's particles; with
+  /// particle_work, each target's interaction count (store order). No
+  /// remote trees: the bits of accumulate().
+  void accumulate_with(const ForceState& s, double* a, double* phi, std::span<const LetTree> remote,
+                       double* particle_work) const;
 
  private:
   /// active: null, or one flag a particle (store order) for the targets
   /// whose accelerations are wanted (block time steps); phi then null.
-  void evaluate(const ForceState& s, double* a, double* phi, const std::uint8_t* active = nullptr) const;
+  void evaluate(const ForceState& s, double* a, double* phi, const std::uint8_t* active = nullptr,
+                std::span<const LetTree> remote = {}, double* particle_work = nullptr) const;
   const double* current_potentials(const ForceState& s, std::vector<double>& own) const;
   GravityDesc d_;
   mutable GravityStats stats_;

@@ -43,11 +43,22 @@ struct OctreeMoments {
   double quad[6] = {0, 0, 0, 0, 0, 0};  ///< sum m (3 d d^T - d^2 I) about com: xx, xy, xz, yy, yz, zz
 };
 
+/// A cube the keys are taken in instead of the particles' own bounding
+/// cube: MPI ranks share one, so that each rank's tree has the cells of one
+/// global tree (only cells a domain boundary cuts differ). Particles
+/// outside it fall into its boundary cells: the tree stays correct (the
+/// opening radii come from the nodes' tight boxes).
+struct OctreeFrame {
+  double lo[3] = {0.0, 0.0, 0.0};
+  double side = 0.0;
+};
+
 class Octree {
  public:
   struct Params {
     int leaf_size = 16;
     double theta = 0.5;
+    const OctreeFrame* frame = nullptr;  ///< null: the particles' own bounding cube
   };
   /// x, y, z: coordinate arrays; m: masses or nullptr with uniform_mass.
   void build(const double* x, const double* y, const double* z, const double* m, double uniform_mass, std::size_t n,
@@ -77,7 +88,7 @@ class Octree {
   std::size_t bytes() const;
 
  private:
-  void compute_keys(const double* x, const double* y, const double* z, std::size_t n);
+  void compute_keys(const double* x, const double* y, const double* z, std::size_t n, const OctreeFrame* frame);
   void build_topology(const Params& p);
   void compute_moments(const Params& p);
 
