@@ -13,7 +13,7 @@ cd "$(dirname "$0")/.."
 packages=(build-essential cmake ninja-build pkg-config libtbb-dev libeigen3-dev libnanoflann-dev
           libbenchmark-dev libgtest-dev libtomlplusplus-dev libcli11-dev doxygen librandom123-dev
           libhdf5-dev libpng-dev libpugixml-dev python3-h5py python3-numpy python3-yt python3-matplotlib
-          python3-dev pybind11-dev python3-pytest)
+          python3-dev pybind11-dev python3-pytest libopenmpi-dev openmpi-bin)
 # gcc leaves the compiler to CMake (CXX, else c++), as before.
 compiler="${PARTIX_COMPILER:-gcc}"
 compiler_args=()

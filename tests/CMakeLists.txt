@@ -141,4 +141,8 @@ if(PARTIX_MPI)
     set_tests_properties(mpi.ranks_${np} PROPERTIES LABELS mpi PROCESSORS ${_procs} TIMEOUT 900
       ENVIRONMENT "OMPI_MCA_mpi_yield_when_idle=1;OMPI_MCA_btl_vader_single_copy_mechanism=none")
   endforeach()
+  add_test(NAME mpi.cli_run
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/cli_run.py ${MPIEXEC_EXECUTABLE}
+            $<TARGET_FILE:partix_cli> ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/mpi_cli_run 2)
+  set_tests_properties(mpi.cli_run PROPERTIES LABELS mpi PROCESSORS 2 TIMEOUT 600)
 endif()

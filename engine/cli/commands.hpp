@@ -1,13 +1,17 @@
 #pragma once
 // The partix program's commands. Each returns the process exit code:
 // 0 success, 2 bad scene input, 3 non-finite state, 4 output failure.
+#include <oneapi/tbb/global_control.h>
+
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace partix {
 struct SceneDesc;
+struct OutputDesc;
 class System;
 struct Diagnostics;
 }  // namespace partix
@@ -67,6 +71,27 @@ struct ScaleOptions {
 };
 
 int run(const RunOptions& o);
+/// The command line's --steps, --t-end, --dt and --threads into the scene
+/// (SceneError for a bad value).
+void apply_cli_overrides(const RunOptions& o, SceneDesc& s);
+/// The process's TBB threads: the scene's count, at most the cores (null: TBB's default).
+std::unique_ptr<oneapi::tbb::global_control> limit_threads(SceneDesc& scene, bool quiet);
+/// The first output time (output.times, output.interval) after t; infinity when none is left.
+double next_output_time(const OutputDesc& o, double t);
+/// Processes of the MPI job this program was started in (mpirun, srun);
+/// 0 when it was not (or the build has no MPI).
+int mpi_ranks();
+/// MPI_Init when a launcher started the program (and the build has MPI),
+/// MPI_Finalize at the end of main.
+class MpiSession {
+ public:
+  MpiSession(int* argc, char*** argv);
+  ~MpiSession();
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+};
+/// `partix run` on every rank of MPI_COMM_WORLD (engine/cli/mpi).
+int run_distributed(const RunOptions& o);
 int scale(const ScaleOptions& o);
 int render_command(const RenderCommand& c);
 /// Bad input only the whole scene shows (no particles, a clock that

@@ -139,7 +139,16 @@ int main_checked(int argc, char** argv) {
       std::fprintf(stderr, "error: %s\n", e.message.c_str());
       return kExitScene;
     }
+#ifdef PARTIX_HAVE_MPI
+    if (partix::cli::mpi_ranks() > 0) return partix::cli::run_distributed(ro);
+#endif
     return partix::cli::run(ro);
+  }
+  // Under mpirun only `run` is distributed; the rest run on one process.
+  if (partix::cli::mpi_ranks() > 1) {
+    std::fprintf(stderr,
+                 "error: only `partix run` runs on several MPI ranks; start the other commands without mpirun\n");
+    return kExitScene;
   }
   if (resume->parsed()) {
     try {
@@ -211,6 +220,7 @@ int main_checked(int argc, char** argv) {
 // No exception leaves main: whatever the commands did not turn into an exit
 // code is reported here (exit 4, as an output or system failure).
 int main(int argc, char** argv) {
+  const partix::cli::MpiSession mpi(&argc, &argv);
   try {
     return main_checked(argc, argv);
   } catch (const std::bad_alloc&) {

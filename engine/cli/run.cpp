@@ -48,6 +48,8 @@ double snapshot_bytes(const ParticleStore& s) {
   return per * static_cast<double>(s.size()) + 1e6;
 }
 
+}  // namespace
+
 // Validates the command-line overrides the way the loader validates keys.
 void apply_cli_overrides(const RunOptions& o, SceneDesc& s) {
   if (o.steps) {
@@ -68,6 +70,8 @@ void apply_cli_overrides(const RunOptions& o, SceneDesc& s) {
     s.system.threads = *o.threads;
   }
 }
+
+namespace {
 
 void write_profile(const System& sys, const std::string& dir, bool print) {
   std::string text = "phase,calls,total_s\n";
@@ -129,44 +133,6 @@ void check_diagnostics(const System& s, const Diagnostics& d) {
   throw NonFiniteError(s.step_index(), n ? st.ids()[0] : 0, "potential energy");
 }
 
-// One run per output folder: a second run into the same folder would
-// interleave diagnostics rows and race on snapshot renames. The lock is
-// flock on DIR/.partix.lock, held until the process ends; the file keeps the
-// holder's pid for the message. The file itself stays: deleting it on exit
-// would let a run that opened the old file and a run that created a new one
-// both hold "the" lock.
-class FolderLock {
- public:
-  explicit FolderLock(const std::string& dir) : path_(dir + "/.partix.lock") {
-    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw OutputError(path_ + ": cannot create the output folder's lock");
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      std::ifstream in(path_);
-      long pid = 0;
-      in >> pid;
-      release();
-      throw OutputError(dir + ": in use by another partix run (pid " + std::to_string(pid) +
-                        "); wait for it or choose another --out");
-    }
-    const std::string pid = std::to_string(::getpid()) + "\n";
-    if (::ftruncate(fd_, 0) != 0 || ::write(fd_, pid.data(), pid.size()) != static_cast<ssize_t>(pid.size())) {
-      release();
-      throw OutputError(path_ + ": write failed");
-    }
-  }
-  ~FolderLock() { release(); }
-  FolderLock(const FolderLock&) = delete;
-  FolderLock& operator=(const FolderLock&) = delete;
-
- private:
-  void release() {
-    if (fd_ >= 0) ::close(fd_);
-    fd_ = -1;
-  }
-  std::string path_;
-  int fd_ = -1;
-};
-
 // SIGINT and SIGTERM end the run between steps: the step in progress (and
 // its outputs) completes, so no temporary file is left behind. The handler
 // may run on any thread (a TBB worker), hence a lock-free atomic; a second
@@ -177,6 +143,8 @@ extern "C" void on_signal(int sig) {
   g_signal.store(sig, std::memory_order_relaxed);
   std::signal(sig, SIG_DFL);
 }
+
+}  // namespace
 
 // More threads than cores only adds contention (and TBB's warnings): the
 // results are the same bits for any count, so the program uses the cores.
@@ -207,6 +175,8 @@ double next_output_time(const OutputDesc& o, double t) {
   }
   return next;
 }
+
+namespace {
 
 // What the advisor says of the last good state under a failed run's
 // error: most blow-ups are a step past the method's stability limit.

@@ -24,10 +24,11 @@ std::string numbered(const std::string& dir, const char* stem, std::int64_t step
   return dir + "/" + name;
 }
 
-// Exactly the names a run writes, so a user's snapshot_notes.csv is safe.
+// Exactly the names a run writes, so a user's snapshot_notes.csv is safe
+// (snapshot_NNNNNN.K.hdf5: file K of an MPI run's snapshot).
 bool is_output(const std::string& name) {
   static const std::regex outputs(
-      R"(((diagnostics|counters|profile|encounters)\.csv|snapshot_[0-9]{6,}\.(csv|hdf5)|frame_[0-9]{6,}\.png|checkpoint\.h5)(\.tmp)?)");
+      R"(((diagnostics|counters|profile|encounters)\.csv|snapshot_[0-9]{6,}(\.[0-9]+)?\.(csv|hdf5)|frame_[0-9]{6,}\.png|checkpoint\.h5)(\.tmp)?)");
   return std::regex_match(name, outputs);
 }
 
@@ -38,6 +39,10 @@ std::string snapshot_path(const std::string& dir, std::int64_t step, const std::
 }
 
 std::string frame_path(const std::string& dir, std::int64_t step) { return numbered(dir, "frame", step, "png"); }
+
+std::string rank_snapshot_path(const std::string& dir, std::int64_t step, int rank, const std::string& format) {
+  return numbered(dir, "snapshot", step, std::to_string(rank) + "." + format);
+}
 
 std::vector<std::string> previous_outputs(const std::string& dir) {
   std::vector<std::string> found;

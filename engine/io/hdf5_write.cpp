@@ -92,7 +92,7 @@ double group_mass(const ParticleStore& s, const Group& g) {
 }
 
 void write_header(const h5::Writer& w, hid_t file, const System& sys, const std::vector<Group>& groups,
-                  const std::vector<double>& masses) {
+                  const std::vector<double>& masses, const SnapshotFiles* part) {
   h5::Id h = w.group(file, "Header");
   std::uint64_t counts[6] = {0, 0, 0, 0, 0, 0};
   double mass_table[6] = {0, 0, 0, 0, 0, 0};
@@ -103,13 +103,13 @@ void write_header(const h5::Writer& w, hid_t file, const System& sys, const std:
   // NumPart_Total already holds 64 bits; GADGET-2 readers add HighWord << 32.
   const std::uint32_t high[6] = {0, 0, 0, 0, 0, 0};
   w.attr(h.get(), "NumPart_ThisFile", H5T_NATIVE_UINT64, H5T_STD_U64LE, {6}, counts);
-  w.attr(h.get(), "NumPart_Total", H5T_NATIVE_UINT64, H5T_STD_U64LE, {6}, counts);
+  w.attr(h.get(), "NumPart_Total", H5T_NATIVE_UINT64, H5T_STD_U64LE, {6}, part ? part->total.data() : counts);
   w.attr(h.get(), "NumPart_Total_HighWord", H5T_NATIVE_UINT32, H5T_STD_U32LE, {6}, high);
   w.attr(h.get(), "MassTable", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {6}, mass_table);
   w.attr_f64(h.get(), "Time", sys.time());
   w.attr_f64(h.get(), "Redshift", 0.0);
   w.attr_f64(h.get(), "BoxSize", 0.0);
-  w.attr_i32(h.get(), "NumFilesPerSnapshot", 1);
+  w.attr_i32(h.get(), "NumFilesPerSnapshot", part ? part->files : 1);
   w.attr_f64(h.get(), "Omega0", 0.0);
   w.attr_f64(h.get(), "OmegaLambda", 0.0);
   w.attr_f64(h.get(), "HubbleParam", 1.0);
@@ -246,7 +246,7 @@ void write_vtkhdf(const h5::Writer& w, hid_t file, const std::vector<Group>& gro
 
 }  // namespace
 
-void write_snapshot_hdf5(const System& sys, const std::string& path, const Units& units) {
+void write_snapshot_hdf5(const System& sys, const std::string& path, const Units& units, const SnapshotFiles* part) {
   h5::quiet();
   const std::string tmp = path + ".tmp";
   const h5::Writer w(path);
@@ -257,11 +257,15 @@ void write_snapshot_hdf5(const System& sys, const std::string& path, const Units
   for (const Group& g : groups) differ |= (masses.emplace_back(group_mass(s, g)) < 0.0);
   // Masses in every group when they differ within any (so the VTKHDF view
   // has one Masses array), else each group's MassTable entry.
+  // One file of several: Masses wherever there is a mass array, as another
+  // file's MassTable could differ (a group this file lacks, a mass that
+  // differs elsewhere); one uniform mass is the same in every file.
+  differ = differ || (part && s.has(Attr::Mass));
   if (differ) masses.assign(groups.size(), -1.0);
   try {
     h5::Id f = h5::file_id(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
     if (!f.valid()) throw OutputError(path + ": write failed (cannot create " + tmp + ")");
-    write_header(w, f.get(), sys, groups, masses);
+    write_header(w, f.get(), sys, groups, masses, part);
     write_parameters(w, f.get(), sys, units);
     // Every group holds the same datasets (the same attributes, Masses in
     // all or none): the view takes the first group's list.

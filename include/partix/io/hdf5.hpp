@@ -4,6 +4,8 @@
 /// open them unchanged) with a VTKHDF 1.0 view of the same datasets
 /// (ParaView 5.10+ opens the file directly), and reading particles back
 /// from that layout.
+#include <array>
+#include <cstdint>
 #include <string>
 
 #include "partix/core/attributes.hpp"
@@ -17,6 +19,12 @@ namespace partix {
 /// attribute's name in CamelCase for partix's own (Radius, Charge, ...) and a
 /// host attribute's registered name as it is.
 std::string hdf5_dataset_name(Attr a);
+
+/// One file of a snapshot written by several processes.
+struct SnapshotFiles {
+  int files = 1;                         ///< NumFilesPerSnapshot
+  std::array<std::uint64_t, 6> total{};  ///< NumPart_Total: each component's particles in all files
+};
 
 /// Writes the system's particles to path (through a temporary name, fsynced
 /// and renamed: a file under its real name is always whole):
@@ -35,6 +43,12 @@ std::string hdf5_dataset_name(Attr a);
 ///   virtual datasets concatenating the groups in PartType order (with
 ///   PointData/PartType), so nothing is copied.
 /// Throws OutputError naming the file.
-void write_snapshot_hdf5(const System& sys, const std::string& path, const Units& units = {});
+///
+/// With part, the file is one of part->files that together hold one
+/// snapshot (GADGET's multi-file layout, snapshot_NNN.K.hdf5, which yt opens
+/// from file .0): NumFilesPerSnapshot and NumPart_Total are the whole
+/// snapshot's, and every group has Masses where the store has a mass array.
+void write_snapshot_hdf5(const System& sys, const std::string& path, const Units& units = {},
+                         const SnapshotFiles* part = nullptr);
 
 }  // namespace partix

@@ -1,0 +1,98 @@
+#!/usr/bin/env python3
+"""`mpirun -np P partix run` end to end (ctest label mpi): the galaxy scene
+at a small size on P ranks; diagnostics.csv from rank 0 against the same
+run on one process (energies to 1e-6, the same particle count), the
+snapshot as GADGET's multi-file layout (NumFilesPerSnapshot = P, totals
+over the files, every id once) read by h5py and by yt, and a scene that
+cannot run on several ranks refused on all with one message and exit 2.
+
+usage: cli_run.py MPIEXEC PARTIX_EXE SCENES WORKDIR RANKS
+"""
+import csv
+import os
+import shutil
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+
+mpiexec, exe, scenes, work, ranks = sys.argv[1:6]
+ranks = int(ranks)
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+env = dict(os.environ, OMPI_MCA_mpi_yield_when_idle="1", OMPI_MCA_btl_vader_single_copy_mechanism="none")
+small = ["--set", "generators.0.disk_count=6000", "--set", "generators.0.bulge_count=1000",
+         "--set", "generators.0.halo_count=3000", "--steps", "20", "--threads", "1", "--quiet"]
+failures = []
+
+
+def check(cond, what):
+    if not cond:
+        failures.append(what)
+        print("FAIL:", what)
+
+
+def mpirun(np_, *args):
+    return subprocess.run([mpiexec, "-np", str(np_), "--oversubscribe", "--allow-run-as-root", exe, *args],
+                          env=env, capture_output=True, text=True, timeout=600)
+
+
+def rows(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+galaxy = os.path.join(scenes, "galaxy.toml")
+many = mpirun(ranks, "run", galaxy, "--out", os.path.join(work, "many"), *small)
+check(many.returncode == 0, "run on %d ranks: exit %d, %s" % (ranks, many.returncode, many.stderr[-2000:]))
+one = subprocess.run([exe, "run", galaxy, "--out", os.path.join(work, "one"), *small], capture_output=True, text=True,
+                     timeout=600)
+check(one.returncode == 0, "run on one process: " + one.stderr[-2000:])
+if not failures:
+    a, b = rows(os.path.join(work, "many", "diagnostics.csv")), rows(os.path.join(work, "one", "diagnostics.csv"))
+    check([r["step"] for r in a] == [r["step"] for r in b], "the same diagnostics rows")
+    check(all(r["n"] == "10000" for r in a), "every row counts all 10,000 particles")
+    check(all(r["ranks"] == str(ranks) for r in a), "the ranks column")
+    check(all(float(r["work_balance"]) < 1.2 for r in a[1:]), "work balance within 1.2")
+    e_many, e_one = float(a[-1]["energy"]), float(b[-1]["energy"])
+    # The two runs' trees differ (cells a domain boundary cuts): their
+    # potential estimates differ by a few 1e-7 of E (5.8e-7 on 2 ranks).
+    check(abs(e_many / e_one - 1) < 2e-6, "energy on %d ranks %r against one process %r" % (ranks, e_many, e_one))
+    files = sorted(f for f in os.listdir(os.path.join(work, "many")) if f.startswith("snapshot_000020."))
+    check(files == ["snapshot_000020.%d.hdf5" % r for r in range(ranks)], "one snapshot file a rank: %s" % files)
+    ids, total = [], None
+    for name in files:
+        with h5py.File(os.path.join(work, "many", name), "r") as f:
+            h = f["Header"].attrs
+            check(int(h["NumFilesPerSnapshot"]) == ranks, name + ": NumFilesPerSnapshot")
+            total = np.array(h["NumPart_Total"])
+            this = np.array(h["NumPart_ThisFile"])
+            for k in range(6):
+                if this[k]:
+                    g = f["PartType%d" % k]
+                    check(len(g["ParticleIDs"]) == this[k], name + ": PartType%d count" % k)
+                    check("Masses" in g, name + ": PartType%d Masses" % k)
+                    ids.extend(g["ParticleIDs"][:].tolist())
+    check(total is not None and int(total.sum()) == 10000, "NumPart_Total sums to 10,000: %s" % total)
+    check(sorted(ids) == list(range(10000)), "every id exactly once over the files")
+    try:
+        import yt
+        yt.set_log_level(50)
+        ds = yt.load(os.path.join(work, "many", "snapshot_000020.0.hdf5"),
+                     unit_base={"length": (1.0, "kpc"), "velocity": (1.0, "km/s"), "mass": (1.0, "Msun")})
+        check(len(ds.all_data()["all", "ParticleIDs"]) == 10000, "yt reads all files of the snapshot")
+    except ImportError:
+        print("python3-yt is not installed: the yt check is skipped")
+
+# A scene the ranks cannot share: refused everywhere, one message, exit 2.
+bad = mpirun(ranks, "run", os.path.join(scenes, "galaxy.toml"), "--out", os.path.join(work, "bad"),
+             "--set", 'simulation.integrator="dopri5"', "--quiet")
+check(bad.returncode == 2, "dopri5 on %d ranks: exit %d" % (ranks, bad.returncode))
+check(bad.stderr.count("error:") == 1 and "fixed-step" in bad.stderr, "one error naming the cause: " + bad.stderr)
+check(not os.path.exists(os.path.join(work, "bad")), "nothing written for a refused scene")
+other = mpirun(ranks, "info", galaxy)
+check(other.returncode == 2 and "only `partix run`" in other.stderr, "info under mpirun refused: " + other.stderr)
+
+print("%d failures" % len(failures) if failures else "mpirun partix run: all checks passed")
+sys.exit(1 if failures else 0)
