@@ -15,3 +15,18 @@ foreach(name IN LISTS PARTIX_BENCHMARKS)
 endforeach()
 # The work-precision study reads the Solar System from its shipped scene.
 target_compile_definitions(bench_work_precision PRIVATE PARTIX_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+
+# The distributed engine's cost per step (a plain MPI program: rank 0
+# prints one row; bench/mpi_scaling.py runs the sweep). Smoke run on 2 ranks.
+if(PARTIX_MPI)
+  add_executable(bench_mpi bench_mpi.cpp)
+  target_link_libraries(bench_mpi PRIVATE partix_mpi partix_scene partix_flags)
+  target_compile_definitions(bench_mpi PRIVATE PARTIX_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+  if(PARTIX_BUILD_TESTS)
+    add_test(NAME smoke.bench_mpi
+      COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe --allow-run-as-root
+              $<TARGET_FILE:bench_mpi> galaxy)
+    set_tests_properties(smoke.bench_mpi PROPERTIES LABELS "bench;mpi" PROCESSORS 2
+      ENVIRONMENT "PARTIX_BENCH_TINY=1;OMPI_MCA_mpi_yield_when_idle=1;OMPI_MCA_btl_vader_single_copy_mechanism=none")
+  endif()
+endif()

@@ -1,6 +1,7 @@
 // One scene on many MPI ranks: the rank's System, the decomposition before
 // its steps, and the reductions of what the ranks measure.
 #include <algorithm>
+#include <chrono>
 #include <cstring>
 #include <exception>
 #include <numeric>
@@ -23,7 +24,9 @@ struct DistributedSystem::Impl {
   std::uint64_t migrated = 0;  // all ranks, last decomposition
   double step_bytes = 0.0;     // this rank, last step
   double step_compute_s = 0.0;
+  double step_comm_s = 0.0;
   double step_work = 0.0;
+  double migrate_s = 0.0;  // this rank, last decomposition
 };
 
 namespace {
@@ -81,7 +84,8 @@ DistributedSystem::DistributedSystem(const SceneDesc& scene, MPI_Comm comm) : im
   decompose();
   sys_->ensure_accelerations();  // collective: the gravity kernels exchange
   impl_->step_bytes = impl_->log.bytes;
-  impl_->step_compute_s = impl_->log.compute_s;
+  impl_->step_compute_s = impl_->log.compute_s - impl_->log.comm_s;
+  impl_->step_comm_s = impl_->log.comm_s;
   impl_->step_work = impl_->log.work;
 }
 
@@ -91,6 +95,7 @@ int DistributedSystem::rank() const { return impl_->comm.rank(); }
 int DistributedSystem::ranks() const { return impl_->comm.size(); }
 
 void DistributedSystem::decompose() {
+  const auto t0 = std::chrono::steady_clock::now();
   ParticleStore& s = sys_->store();
   const std::vector<double>& w = impl_->log.particle_work;
   const std::span<const double> weights = w.size() == s.size() ? std::span<const double>(w) : std::span<const double>{};
@@ -104,6 +109,7 @@ void DistributedSystem::decompose() {
   impl_->log.particle_work.clear();  // rows moved: the next evaluation measures afresh
   impl_->migrated = impl_->comm.sum(m.moved);
   sys_->particles_migrated();
+  impl_->migrate_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 namespace {
@@ -131,7 +137,8 @@ void DistributedSystem::step() {
   if (sys_->step_index() % rebalance_every_ == 0) decompose();
   together(impl_->comm, [&] { sys_->step(); });
   impl_->step_bytes = impl_->log.bytes;
-  impl_->step_compute_s = impl_->log.compute_s;
+  impl_->step_compute_s = impl_->log.compute_s - impl_->log.comm_s;
+  impl_->step_comm_s = impl_->log.comm_s;
   impl_->step_work = impl_->log.work;
 }
 
@@ -140,17 +147,19 @@ void DistributedSystem::step_until(double t_limit) {
   if (sys_->step_index() % rebalance_every_ == 0) decompose();
   together(impl_->comm, [&] { sys_->step_until(t_limit); });
   impl_->step_bytes = impl_->log.bytes;
-  impl_->step_compute_s = impl_->log.compute_s;
+  impl_->step_compute_s = impl_->log.compute_s - impl_->log.comm_s;
+  impl_->step_comm_s = impl_->log.comm_s;
   impl_->step_work = impl_->log.work;
 }
 
 DomainStats DistributedSystem::stats() {
   struct Mine {
     std::uint64_t n;
-    double work, bytes, compute;
+    double work, bytes, compute, comm, migrate;
   };
   const std::vector<Mine> all =
-      impl_->comm.allgather(Mine{sys_->store().size(), impl_->step_work, impl_->step_bytes, impl_->step_compute_s});
+      impl_->comm.allgather(Mine{sys_->store().size(), impl_->step_work, impl_->step_bytes, impl_->step_compute_s,
+                                 impl_->step_comm_s, impl_->migrate_s});
   DomainStats d;
   d.ranks = ranks();
   d.min_particles = all[0].n;
@@ -162,6 +171,8 @@ DomainStats DistributedSystem::stats() {
     work += m.work, max_work = std::max(max_work, m.work);
     d.exchange_bytes += m.bytes, d.max_rank_bytes = std::max(d.max_rank_bytes, m.bytes);
     compute += m.compute, d.max_compute_s = std::max(d.max_compute_s, m.compute);
+    d.max_comm_s = std::max(d.max_comm_s, m.comm);
+    d.migrate_s = std::max(d.migrate_s, m.migrate);
   }
   d.work_balance = work > 0.0 ? max_work / (work / static_cast<double>(all.size())) : 1.0;
   d.migrated = impl_->migrated;

@@ -82,7 +82,9 @@ class RemoteBarnesHut final : public RemoteKernel {
     // Every rank's target boxes to every rank; then each cuts its tree for
     // each other rank and sends the cut.
     const std::vector<TargetBox> mine = let_target_boxes(t, static_cast<std::size_t>(d_.group_size), kBoxesPerRank);
+    auto t0 = Clock::now();
     const std::vector<std::vector<TargetBox>> boxes = comm_.allgatherv(mine);
+    log_.comm_s += std::chrono::duration<double>(Clock::now() - t0).count();
     const auto p = static_cast<std::size_t>(comm_.size()), me = static_cast<std::size_t>(comm_.rank());
     std::vector<std::vector<LetNode>> nodes_out(p);
     std::vector<std::vector<LetPoint>> points_out(p);
@@ -94,8 +96,10 @@ class RemoteBarnesHut final : public RemoteKernel {
       nodes_out[r] = std::move(let.nodes);
       points_out[r] = std::move(let.points);
     }
+    t0 = Clock::now();
     std::vector<std::vector<LetNode>> nodes_in = comm_.alltoallv(nodes_out);
     std::vector<std::vector<LetPoint>> points_in = comm_.alltoallv(points_out);
+    log_.comm_s += std::chrono::duration<double>(Clock::now() - t0).count();
     std::vector<LetTree> remote;
     for (std::size_t r = 0; r < p; ++r)
       if (r != me && !nodes_in[r].empty()) remote.push_back({std::move(nodes_in[r]), std::move(points_in[r])});
@@ -130,7 +134,9 @@ class RemoteDirect final : public RemoteKernel {
     std::vector<Source> mine(n);
     for (std::size_t i = 0; i < n; ++i) mine[i] = {s.store.ids()[i], s.x[i], s.x[st + i], s.x[2 * st + i], s.mass(i)};
     std::vector<Source> all;
+    const auto t0 = Clock::now();
     for (auto& part : comm_.allgatherv(mine)) all.insert(all.end(), part.begin(), part.end());
+    log_.comm_s += std::chrono::duration<double>(Clock::now() - t0).count();
     std::sort(all.begin(), all.end(), [](const Source& l, const Source& r) { return l.id < r.id; });
     log_.bytes += static_cast<double>(n * sizeof(Source) * static_cast<std::size_t>(comm_.size() - 1));
     const std::size_t m = all.size();

@@ -33,8 +33,10 @@ struct DomainStats {
   std::uint64_t migrated = 0;   ///< particles that changed rank at the last decomposition
   double exchange_bytes = 0.0;  ///< bytes all ranks sent in the last step (trees, particles, boxes)
   double max_rank_bytes = 0.0;  ///< the most one rank sent in the last step
-  double max_compute_s = 0.0;   ///< the longest force time of one rank in the last step
-  double mean_compute_s = 0.0;
+  double max_compute_s = 0.0;   ///< the longest force time of one rank in the last step (MPI waits excluded)
+  double mean_compute_s = 0.0;  ///< the ranks' mean force time in the last step (MPI waits excluded)
+  double max_comm_s = 0.0;      ///< the longest time one rank spent in the gravity exchange's MPI calls
+  double migrate_s = 0.0;       ///< the longest time one rank spent in the last decomposition and migration
 };
 
 /// All particles' state, in id order (gather()).
