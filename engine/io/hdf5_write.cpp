@@ -100,6 +100,12 @@ void write_header(const h5::Writer& w, hid_t file, const System& sys, const std:
     counts[groups[k].type] = groups[k].index.size();
     mass_table[groups[k].type] = masses[k] >= 0.0 ? masses[k] : 0.0;
   }
+  // One file of several, one uniform mass: the table holds it for every
+  // component of the snapshot, also those this file lacks (readers take the
+  // table from file 0).
+  if (part && !sys.store().has(Attr::Mass))
+    for (int k = 0; k < 6; ++k)
+      if (part->total[static_cast<std::size_t>(k)] > 0) mass_table[k] = sys.store().uniform_mass();
   // NumPart_Total already holds 64 bits; GADGET-2 readers add HighWord << 32.
   const std::uint32_t high[6] = {0, 0, 0, 0, 0, 0};
   w.attr(h.get(), "NumPart_ThisFile", H5T_NATIVE_UINT64, H5T_STD_U64LE, {6}, counts);

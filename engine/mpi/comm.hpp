@@ -1,12 +1,16 @@
 #pragma once
 // The few collectives the distributed engine uses, over plain-data
-// vectors. Counts travel in elements of a contiguous MPI type of sizeof(T)
-// bytes, so a rank's message may pass 2 GiB. Every reduction that feeds
-// the state is exact or summed in rank order, so a run on P ranks gives
-// the same bits each time.
+// vectors. Counts travel in elements of a contiguous MPI type of the
+// element's size, so a rank's message may pass 2 GiB; a count past 2^31
+// elements is refused on every rank at once (no rank leaves a collective
+// the others entered). Every reduction that feeds the state is exact or
+// summed in rank order, so a run on P ranks gives the same bits each time.
 #include <mpi.h>
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -23,6 +27,11 @@ inline void check(int rc, const char* what) {
   throw std::runtime_error(std::string("MPI ") + what + ": " + std::string(text, static_cast<std::size_t>(len)));
 }
 
+// Sent as raw bytes. The structs sent assert their size is the sum of
+// their members' (no padding, whose bytes would be uninitialised).
+template <class T>
+inline constexpr bool kSendable = std::is_trivially_copyable_v<T>;
+
 class Comm {
  public:
   explicit Comm(MPI_Comm c) : c_(c) {
@@ -36,7 +45,7 @@ class Comm {
   /// One value from every rank, in rank order.
   template <class T>
   std::vector<T> allgather(const T& v) const {
-    static_assert(std::is_trivially_copyable_v<T>);
+    static_assert(kSendable<T>);
     std::vector<T> out(static_cast<std::size_t>(size_));
     check(MPI_Allgather(&v, sizeof(T), MPI_BYTE, out.data(), sizeof(T), MPI_BYTE, c_), "Allgather");
     return out;
@@ -45,67 +54,89 @@ class Comm {
   /// Every rank's vector, in rank order.
   template <class T>
   std::vector<std::vector<T>> allgatherv(const std::vector<T>& v) const {
+    static_assert(kSendable<T>);
     const std::vector<std::uint64_t> counts = allgather<std::uint64_t>(v.size());
-    std::vector<int> c(counts.size()), displ(counts.size());
     std::uint64_t total = 0;
-    for (std::size_t r = 0; r < counts.size(); ++r) {
-      c[r] = to_int(counts[r]);
-      displ[r] = to_int(total);
-      total += counts[r];
-    }
+    for (const std::uint64_t c : counts) total += c;
+    refuse_past_int(total);
+    std::vector<int> c(counts.size()), displ(counts.size());
+    for (std::size_t r = 0, at = 0; r < counts.size(); at += counts[r], ++r)
+      c[r] = static_cast<int>(counts[r]), displ[r] = static_cast<int>(at);
     std::vector<T> all(total);
     Type t(sizeof(T));
-    check(MPI_Allgatherv(v.data(), to_int(v.size()), t.get(), all.data(), c.data(), displ.data(), t.get(), c_),
+    check(MPI_Allgatherv(v.data(), c[static_cast<std::size_t>(rank_)], t.get(), all.data(), c.data(), displ.data(),
+                         t.get(), c_),
           "Allgatherv");
-    std::vector<std::vector<T>> out(counts.size());
-    for (std::size_t r = 0; r < counts.size(); ++r)
-      out[r].assign(all.begin() + displ[r], all.begin() + displ[r] + c[r]);
-    return out;
+    return split(all, c, displ);
   }
 
   /// Every rank's vector at root (in rank order; empty elsewhere).
   template <class T>
   std::vector<std::vector<T>> gatherv(const std::vector<T>& v, int root) const {
-    std::uint64_t mine = v.size();
-    std::vector<std::uint64_t> counts(static_cast<std::size_t>(size_));
-    check(MPI_Gather(&mine, 1, MPI_UINT64_T, counts.data(), 1, MPI_UINT64_T, root, c_), "Gather");
-    std::vector<int> c(counts.size()), displ(counts.size());
+    static_assert(kSendable<T>);
+    const std::vector<std::uint64_t> counts = allgather<std::uint64_t>(v.size());
     std::uint64_t total = 0;
-    for (std::size_t r = 0; r < counts.size(); ++r) {
-      c[r] = to_int(counts[r]);
-      displ[r] = to_int(total);
-      total += counts[r];
-    }
+    for (const std::uint64_t c : counts) total += c;
+    refuse_past_int(total);
+    std::vector<int> c(counts.size()), displ(counts.size());
+    for (std::size_t r = 0, at = 0; r < counts.size(); at += counts[r], ++r)
+      c[r] = static_cast<int>(counts[r]), displ[r] = static_cast<int>(at);
     std::vector<T> all(rank_ == root ? total : 0);
     Type t(sizeof(T));
-    check(MPI_Gatherv(v.data(), to_int(v.size()), t.get(), all.data(), c.data(), displ.data(), t.get(), root, c_),
+    check(MPI_Gatherv(v.data(), c[static_cast<std::size_t>(rank_)], t.get(), all.data(), c.data(), displ.data(),
+                      t.get(), root, c_),
           "Gatherv");
-    std::vector<std::vector<T>> out(rank_ == root ? counts.size() : 0);
-    for (std::size_t r = 0; r < out.size(); ++r) out[r].assign(all.begin() + displ[r], all.begin() + displ[r] + c[r]);
-    return out;
+    if (rank_ != root) return {};
+    return split(all, c, displ);
   }
 
   /// out[r] goes to rank r; returns what every rank sent this one, in rank order.
   template <class T>
   std::vector<std::vector<T>> alltoallv(const std::vector<std::vector<T>>& out) const {
-    static_assert(std::is_trivially_copyable_v<T>);
-    const auto p = static_cast<std::size_t>(size_);
-    std::vector<int> sc(p), sd(p), rc(p), rd(p);
-    std::vector<T> send;
-    for (std::size_t r = 0; r < p; ++r) {
-      sc[r] = to_int(out[r].size());
-      sd[r] = to_int(send.size());
-      send.insert(send.end(), out[r].begin(), out[r].end());
+    static_assert(kSendable<T>);
+    std::vector<std::vector<std::byte>> bytes(out.size());
+    for (std::size_t r = 0; r < out.size(); ++r) {
+      bytes[r].resize(out[r].size() * sizeof(T));
+      if (!out[r].empty()) std::memcpy(bytes[r].data(), out[r].data(), bytes[r].size());
     }
-    check(MPI_Alltoall(sc.data(), 1, MPI_INT, rc.data(), 1, MPI_INT, c_), "Alltoall");
-    std::uint64_t total = 0;
-    for (std::size_t r = 0; r < p; ++r) rd[r] = to_int(total), total += static_cast<std::uint64_t>(rc[r]);
-    std::vector<T> recv(total);
-    Type t(sizeof(T));
+    const std::vector<std::vector<std::byte>> got = alltoallv_rows(bytes, sizeof(T));
+    std::vector<std::vector<T>> in(got.size());
+    for (std::size_t r = 0; r < got.size(); ++r) {
+      in[r].resize(got[r].size() / sizeof(T));
+      if (!in[r].empty()) std::memcpy(in[r].data(), got[r].data(), got[r].size());
+    }
+    return in;
+  }
+
+  /// The same for rows of row_bytes bytes each (out[r].size() a multiple).
+  std::vector<std::vector<std::byte>> alltoallv_rows(const std::vector<std::vector<std::byte>>& out,
+                                                     std::size_t row_bytes) const {
+    const auto p = static_cast<std::size_t>(size_);
+    std::vector<std::uint64_t> sc64(p), rc64(p);
+    std::uint64_t send_total = 0;
+    for (std::size_t r = 0; r < p; ++r) sc64[r] = out[r].size() / row_bytes, send_total += sc64[r];
+    check(MPI_Alltoall(sc64.data(), 1, MPI_UINT64_T, rc64.data(), 1, MPI_UINT64_T, c_), "Alltoall");
+    std::uint64_t recv_total = 0;
+    for (const std::uint64_t c : rc64) recv_total += c;
+    // Each rank knows only its own totals: the refusal is agreed first.
+    if (any(std::max(send_total, recv_total) > static_cast<std::uint64_t>(std::numeric_limits<int>::max())))
+      throw std::length_error("MPI: more than 2^31 rows in one exchange");
+    std::vector<int> sc(p), sd(p), rc(p), rd(p);
+    std::vector<std::byte> send(send_total * row_bytes);
+    for (std::size_t r = 0, at = 0; r < p; at += sc64[r], ++r) {
+      sc[r] = static_cast<int>(sc64[r]), sd[r] = static_cast<int>(at);
+      if (!out[r].empty()) std::memcpy(send.data() + at * row_bytes, out[r].data(), sc64[r] * row_bytes);
+    }
+    for (std::size_t r = 0, at = 0; r < p; at += rc64[r], ++r)
+      rc[r] = static_cast<int>(rc64[r]), rd[r] = static_cast<int>(at);
+    std::vector<std::byte> recv(recv_total * row_bytes);
+    Type t(row_bytes);
     check(MPI_Alltoallv(send.data(), sc.data(), sd.data(), t.get(), recv.data(), rc.data(), rd.data(), t.get(), c_),
           "Alltoallv");
-    std::vector<std::vector<T>> in(p);
-    for (std::size_t r = 0; r < p; ++r) in[r].assign(recv.begin() + rd[r], recv.begin() + rd[r] + rc[r]);
+    std::vector<std::vector<std::byte>> in(p);
+    for (std::size_t r = 0; r < p; ++r)
+      in[r].assign(recv.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(rd[r]) * row_bytes),
+                   recv.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(rd[r] + rc[r]) * row_bytes));
     return in;
   }
 
@@ -139,10 +170,18 @@ class Comm {
    private:
     MPI_Datatype t_;
   };
-  static int to_int(std::uint64_t n) {
+  // Counts every rank computed alike (totals of all ranks' counts), so
+  // the refusal is the same everywhere.
+  static void refuse_past_int(std::uint64_t n) {
     if (n > static_cast<std::uint64_t>(std::numeric_limits<int>::max()))
-      throw std::length_error("MPI: more than 2^31 elements in one message");
-    return static_cast<int>(n);
+      throw std::length_error("MPI: more than 2^31 elements in one exchange");
+  }
+  template <class T>
+  static std::vector<std::vector<T>> split(const std::vector<T>& all, const std::vector<int>& c,
+                                           const std::vector<int>& displ) {
+    std::vector<std::vector<T>> out(c.size());
+    for (std::size_t r = 0; r < c.size(); ++r) out[r].assign(all.begin() + displ[r], all.begin() + displ[r] + c[r]);
+    return out;
   }
   MPI_Comm c_;
   int rank_ = 0, size_ = 1;

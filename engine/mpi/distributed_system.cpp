@@ -16,9 +16,21 @@
 
 namespace partix {
 
+// The run's own communicator (a duplicate: its messages never meet the
+// host's), freed with the system.
+struct OwnComm {
+  explicit OwnComm(MPI_Comm c) { mpi::check(MPI_Comm_dup(c, &comm), "Comm_dup"); }
+  ~OwnComm() { MPI_Comm_free(&comm); }
+  OwnComm(const OwnComm&) = delete;
+  OwnComm& operator=(const OwnComm&) = delete;
+  MPI_Comm comm = MPI_COMM_NULL;
+};
+
 struct DistributedSystem::Impl {
-  explicit Impl(MPI_Comm c) : comm(c) {}
+  explicit Impl(MPI_Comm c) : own(c), comm(own.comm) {}
+  OwnComm own;
   mpi::Comm comm;
+  int failed_rank = -1;  // the first rank whose step failed, at the last vote
   mpi::ExchangeLog log;
   std::uint64_t next_id = 0;
   std::uint64_t migrated = 0;  // all ranks, last decomposition
@@ -50,6 +62,21 @@ void check_distributable(const SceneDesc& s) {
   }
   if (!s.emitters.empty())
     throw SceneError("[[emitters]]: emitters are not yet distributed over MPI ranks; run the scene on one rank");
+  // A contact would re-evaluate one rank's accelerations alone.
+  if (!s.colliders.empty())
+    throw SceneError("[[colliders]]: colliders are not yet distributed over MPI ranks; run the scene on one rank");
+}
+
+// Kernels the scene's generators add (a cloth's springs) name particles by
+// index, which migration changes: only these run on several ranks.
+void check_kernels(const System& sys) {
+  for (const auto& k : sys.kernels()) {
+    const std::string_view n = k->name();
+    if (n != "gravity_barnes_hut" && n != "gravity_direct" && n != "uniform_field" && n != "drag" &&
+        n != "central_attractor" && n != "em_field")
+      throw SceneError("force kernel '" + std::string(n) +
+                       "' (from the scene's generators): not yet distributed over MPI ranks; run it on one rank");
+  }
 }
 
 // Rows [b, e) of the store stay; the rest go.
@@ -64,6 +91,7 @@ void keep_range(ParticleStore& s, std::size_t b, std::size_t e) {
 DistributedSystem::DistributedSystem(const SceneDesc& scene, MPI_Comm comm) : impl_(std::make_unique<Impl>(comm)) {
   check_distributable(scene);
   sys_ = build_system(scene);
+  check_kernels(*sys_);
   // The scene's gravity kernels give way to ones that see every rank.
   for (std::size_t k = 0; k < sys_->kernels().size(); ++k) {
     const ForceKernel* kernel = sys_->kernels()[k].get();
@@ -75,6 +103,18 @@ DistributedSystem::DistributedSystem(const SceneDesc& scene, MPI_Comm comm) : im
       sys_->replace_kernel(k, mpi::make_remote_gravity(d, impl_->comm, impl_->log));
     }
   }
+  // Every rank commits a step or none does (System::set_commit_vote).
+  sys_->set_commit_vote([this](int code) {
+    const std::vector<int> codes = impl_->comm.allgather<int>(code);
+    int worst = 0;
+    impl_->failed_rank = -1;
+    for (std::size_t r = 0; r < codes.size(); ++r)
+      if (codes[r] != 0) {
+        if (impl_->failed_rank < 0) impl_->failed_rank = static_cast<int>(r);
+        worst = std::max(worst, codes[r]);
+      }
+    return worst;
+  });
   ParticleStore& s = sys_->store();
   impl_->next_id = s.next_id();
   const auto n = s.size(), p = static_cast<std::size_t>(ranks()), r = static_cast<std::size_t>(rank());
@@ -127,7 +167,7 @@ void together(const mpi::Comm& comm, F&& f) {
   const std::vector<int> failed = comm.allgather<int>(error ? 1 : 0);
   if (error) std::rethrow_exception(error);
   for (std::size_t r = 0; r < failed.size(); ++r)
-    if (failed[r]) throw Error("the step failed on MPI rank " + std::to_string(r) + " (its error is in its output)");
+    if (failed[r]) throw Error("failed on MPI rank " + std::to_string(r) + " (its error is in its output)");
 }
 
 }  // namespace
@@ -135,7 +175,11 @@ void together(const mpi::Comm& comm, F&& f) {
 void DistributedSystem::step() {
   impl_->log.reset();
   if (sys_->step_index() % rebalance_every_ == 0) decompose();
-  together(impl_->comm, [&] { sys_->step(); });
+  try {
+    sys_->step();
+  } catch (const StepVetoed& e) {
+    throw StepVetoed(e.kind, impl_->failed_rank);
+  }
   impl_->step_bytes = impl_->log.bytes;
   impl_->step_compute_s = impl_->log.compute_s - impl_->log.comm_s;
   impl_->step_comm_s = impl_->log.comm_s;
@@ -145,7 +189,11 @@ void DistributedSystem::step() {
 void DistributedSystem::step_until(double t_limit) {
   impl_->log.reset();
   if (sys_->step_index() % rebalance_every_ == 0) decompose();
-  together(impl_->comm, [&] { sys_->step_until(t_limit); });
+  try {
+    sys_->step_until(t_limit);
+  } catch (const StepVetoed& e) {
+    throw StepVetoed(e.kind, impl_->failed_rank);
+  }
   impl_->step_bytes = impl_->log.bytes;
   impl_->step_compute_s = impl_->log.compute_s - impl_->log.comm_s;
   impl_->step_comm_s = impl_->log.comm_s;
@@ -157,6 +205,7 @@ DomainStats DistributedSystem::stats() {
     std::uint64_t n;
     double work, bytes, compute, comm, migrate;
   };
+  static_assert(sizeof(Mine) == 6 * 8);
   const std::vector<Mine> all =
       impl_->comm.allgather(Mine{sys_->store().size(), impl_->step_work, impl_->step_bytes, impl_->step_compute_s,
                                  impl_->step_comm_s, impl_->migrate_s});
@@ -213,6 +262,7 @@ GatheredParticles DistributedSystem::gather(int root) {
     std::uint64_t id;
     double x[3], v[3], a[3], m;
   };
+  static_assert(sizeof(Row) == 11 * 8);
   const ParticleStore& s = sys_->store();
   const std::size_t st = s.stride();
   const double* x = s.vec(Attr::Position);

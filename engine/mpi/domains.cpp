@@ -129,7 +129,7 @@ Migration migrate(const Comm& comm, ParticleStore& s, std::span<const int> dest,
     }
   }
   for (const auto& b : out) m.bytes += static_cast<double>(b.size());
-  const std::vector<std::vector<std::byte>> in = comm.alltoallv(out);
+  const std::vector<std::vector<std::byte>> in = comm.alltoallv_rows(out, layout.row_bytes);
   if (m.moved > 0) s.compact(keep);
   std::size_t arriving = 0;
   for (const auto& b : in) arriving += b.size() / layout.row_bytes;

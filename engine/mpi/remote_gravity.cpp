@@ -115,6 +115,7 @@ struct Source {
   std::uint64_t id;
   double x, y, z, m;
 };
+static_assert(sizeof(Source) == 5 * 8);
 
 // Every particle from every rank, sorted by id: each target's sum runs
 // over the same sources in the same order whatever the decomposition, so

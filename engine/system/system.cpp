@@ -212,11 +212,25 @@ void System::step_until(double t_limit) {
       if (!before_) before_ = std::make_unique<SavePoint>();
       const SavePoint& before = *before_;
       save_point(*before_);
+      voted_ = false;
       try {
         emit(h);
         rebuild();
         integrate(h, t_limit);
       } catch (...) {
+        if (commit_vote_ && !voted_) {
+          int code = 3;
+          try {
+            throw;
+          } catch (const NonFiniteError&) {
+            code = 1;
+          } catch (const SolverError&) {
+            code = 2;
+          } catch (...) {
+          }
+          voted_ = true;
+          commit_vote_(code);
+        }
         roll_back(before);
         throw;
       }
@@ -270,6 +284,11 @@ void System::integrate(double h, double t_limit) {
   a_valid_ = false;  // the block is overwritten from here on
   const StepResult r = integrator_->step(s, a_was_valid, *this, time(), h);
   check_finite(x, v);
+  if (commit_vote_) {
+    voted_ = true;
+    const int worst = commit_vote_(0);
+    if (worst != 0) throw StepVetoed(worst, -1);
+  }
   if (desc_.rollback) {
     store_.swap_back(Attr::Position);
     store_.swap_back(Attr::Velocity);

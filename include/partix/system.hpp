@@ -104,6 +104,14 @@ class System final : public Derivatives {
   /// next leapfrog step needs no extra evaluation (the octree is built
   /// from each evaluated state anyway).
   void particles_migrated();
+  /// Several processes step one run together (MPI ranks): vote is called
+  /// exactly once a step by each, before the new state is committed, with
+  /// 0 where this process's step succeeded or what failed (1 non-finite
+  /// state, 2 solver failure, 3 anything else); it returns the worst code
+  /// of all. A step that succeeded here but failed elsewhere is rolled back
+  /// like a failed one and throws StepVetoed, so every process keeps its
+  /// last good state. Null (the default): no vote.
+  void set_commit_vote(std::function<int(int)> vote) { commit_vote_ = std::move(vote); }
   /// The cube the octree takes its keys in from now on (null: each
   /// state's own bounding cube, the default). MPI ranks share one.
   void set_octree_frame(const OctreeFrame* frame);
@@ -257,6 +265,8 @@ class System final : public Derivatives {
   bool octree_planned_ = false;
   mutable std::unique_ptr<Octree> octree_;
   std::optional<OctreeFrame> octree_frame_{};
+  std::function<int(int)> commit_vote_{};
+  bool voted_ = false;                      ///< this step's vote is cast
   mutable std::uint64_t octree_epoch_ = 0;  ///< builds so far
   mutable std::vector<std::vector<double>> potential_cache_;
   mutable std::vector<std::uint64_t> potential_epoch_;  ///< octree build each cache belongs to (0: none)

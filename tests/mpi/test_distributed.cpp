@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <numeric>
 
 #include "partix/mpi/distributed.hpp"
@@ -116,7 +117,7 @@ TEST(Distributed, PlummerForcesAreAsAccurateAsOneRanksTree) {
     auto direct = build_system(d);
     direct->ensure_accelerations();
     const GatheredParticles ref = gathered(*direct), one = gathered(*tree);
-    ASSERT_EQ(p.id, ref.id);
+    EXPECT_EQ(p.id, ref.id);  // not ASSERT: the other ranks wait in shared() below
     const std::vector<double> ep = errors(p, ref), e1 = errors(one, ref);
     std::printf("Plummer N = 10000 on %d ranks: median %.3g p99 %.3g; one rank: median %.3g p99 %.3g\n", world_size(),
                 quantile(ep, 0.5), quantile(ep, 0.99), quantile(e1, 0.5), quantile(e1, 0.99));
@@ -210,7 +211,7 @@ TEST(Distributed, ParticleCrossingEveryDomainKeepsItsIdMassAndState) {
     const int here = ds.local().store().find(fast) < ds.local().store().size() ? 1 : 0;
     std::vector<int> holders(visited.size());
     MPI_Allgather(&here, 1, MPI_INT, holders.data(), 1, MPI_INT, MPI_COMM_WORLD);
-    ASSERT_EQ(std::accumulate(holders.begin(), holders.end(), 0), 1) << "step " << k;
+    EXPECT_EQ(std::accumulate(holders.begin(), holders.end(), 0), 1) << "step " << k;  // the same on every rank
     for (std::size_t r = 0; r < holders.size(); ++r) visited[r] |= holders[r];
     const GatheredParticles p = ds.gather();
     if (one) same = same && same_bits(p, gathered(*one));
@@ -218,6 +219,38 @@ TEST(Distributed, ParticleCrossingEveryDomainKeepsItsIdMassAndState) {
   EXPECT_TRUE(shared(same));
   for (std::size_t r = 0; r < visited.size(); ++r) EXPECT_TRUE(visited[r]) << "rank " << r;
   EXPECT_EQ(ds.size(), 301u);
+}
+
+// A step that fails on one rank fails on all: that rank's error there,
+// StepVetoed naming it elsewhere, and every rank keeps its last good state
+// (the same step index), so the run can go on together.
+TEST(Distributed, AStepFailingOnOneRankIsRolledBackOnAll) {
+  SceneDesc s;
+  s.system.dt = 0.01;
+  for (int i = 0; i < 200; ++i) s.bodies.push_back({.position = {i / 200.0, 0.0, 0.0}});
+  s.forces.push_back(UniformFieldDesc{.g = {0.0, 0.0, -1.0}});
+  DistributedSystem ds(s, MPI_COMM_WORLD);
+  ds.step();
+  ParticleStore& st = ds.local().store();
+  const std::size_t i = st.find(150);
+  const bool holder = i < st.size();
+  int holder_rank = holder ? world_rank() : 0;
+  MPI_Allreduce(MPI_IN_PLACE, &holder_rank, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  if (holder) st.component(Attr::Velocity, 0)[i] = std::numeric_limits<double>::quiet_NaN();
+  int what = 0;  // 1: NonFiniteError, 2: StepVetoed naming the holder
+  try {
+    ds.step();
+  } catch (const NonFiniteError&) {
+    what = 1;
+  } catch (const StepVetoed& e) {
+    what = e.rank == holder_rank && e.kind == 1 ? 2 : -1;
+  }
+  EXPECT_EQ(what, holder ? 1 : 2);
+  EXPECT_EQ(ds.local().step_index(), 1);
+  if (holder) st.component(Attr::Velocity, 0)[i] = 0.0;
+  ds.step();
+  EXPECT_EQ(ds.local().step_index(), 2);
+  EXPECT_EQ(ds.size(), 200u);
 }
 
 // The same scene on the same ranks: the same bits.

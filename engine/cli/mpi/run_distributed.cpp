@@ -6,6 +6,8 @@
 // that has gone.
 #include <mpi.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -29,31 +31,62 @@ int world_rank() {
   return r;
 }
 
-// The worst exit code over the ranks (0 when all succeeded).
-int agree(int code) {
+// Every rank's error at rank 0, which prints each distinct one once, with
+// the ranks it came from unless all had it.
+void report(const std::string& message) {
+  int ranks = 1, len = static_cast<int>(message.size());
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  std::vector<int> lens(static_cast<std::size_t>(ranks)), displ(lens.size());
+  MPI_Gather(&len, 1, MPI_INT, lens.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+  int total = 0;
+  for (std::size_t r = 0; r < lens.size(); ++r) displ[r] = total, total += lens[r];
+  std::string all(static_cast<std::size_t>(world_rank() == 0 ? total : 0), '\0');
+  MPI_Gatherv(message.data(), len, MPI_CHAR, all.data(), lens.data(), displ.data(), MPI_CHAR, 0, MPI_COMM_WORLD);
+  if (world_rank() != 0) return;
+  std::vector<std::pair<std::string, std::string>> distinct;  // message, its ranks
+  int with = 0;
+  for (std::size_t r = 0; r < lens.size(); ++r) {
+    if (lens[r] == 0) continue;
+    ++with;
+    std::string m = all.substr(static_cast<std::size_t>(displ[r]), static_cast<std::size_t>(lens[r]));
+    auto it = std::find_if(distinct.begin(), distinct.end(), [&](const auto& d) { return d.first == m; });
+    if (it == distinct.end()) it = distinct.insert(distinct.end(), {std::move(m), std::string()});
+    it->second += (it->second.empty() ? "" : ", ") + std::to_string(r);
+  }
+  for (const auto& [m, from] : distinct)
+    if (distinct.size() == 1 && with == ranks)
+      std::fprintf(stderr, "error: %s\n", m.c_str());
+    else
+      std::fprintf(stderr, "error: [rank %s] %s\n", from.c_str(), m.c_str());
+}
+
+// Runs f on every rank, then every rank learns the worst exit code and
+// rank 0 prints what failed where. Each call is one agreement point: f
+// must not leave a collective half-entered (System steps vote before they
+// commit, StepVetoed on the ranks that did not fail).
+template <class F>
+int on_all(F&& f) {
+  int code = 0;
+  std::string message;
+  try {
+    f();
+  } catch (const StepVetoed& e) {
+    code = e.kind == 3 ? kExitOutput : kExitNonFinite;  // the failing rank says why
+  } catch (const SceneError& e) {
+    code = kExitScene, message = e.what();
+  } catch (const NonFiniteError& e) {
+    code = kExitNonFinite, message = e.what();
+  } catch (const SolverError& e) {
+    code = kExitNonFinite, message = e.what();
+  } catch (const std::bad_alloc&) {
+    code = kExitOutput, message = "out of memory";
+  } catch (const std::exception& e) {
+    code = kExitOutput, message = e.what();
+  }
+  report(message);
   int worst = 0;
   MPI_Allreduce(&code, &worst, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
   return worst;
-}
-
-// Runs f on every rank; a rank's error is printed by that rank (rank 0
-// for errors every rank shares); returns the worst exit code of all.
-template <class F>
-int on_all(bool shared_error, F&& f) {
-  int code = 0;
-  try {
-    f();
-  } catch (const SceneError& e) {
-    if (!shared_error || world_rank() == 0) std::fprintf(stderr, "error: %s\n", e.what());
-    code = kExitScene;
-  } catch (const NonFiniteError& e) {
-    std::fprintf(stderr, "error: [rank %d] %s\n", world_rank(), e.what());
-    code = kExitNonFinite;
-  } catch (const std::exception& e) {
-    if (!shared_error || world_rank() == 0) std::fprintf(stderr, "error: [rank %d] %s\n", world_rank(), e.what());
-    code = kExitOutput;
-  }
-  return agree(code);
 }
 
 // What one rank-set run cannot do yet, refused before anything starts.
@@ -70,14 +103,20 @@ void check_options(const RunOptions& o, const SceneDesc& s) {
     throw SceneError("simulation.close_encounter: not watched on several MPI ranks yet; run on one rank");
 }
 
-// This rank's file of the snapshot at the current step.
-void write_rank_snapshot(DistributedSystem& ds, const SceneDesc& scene, const std::string& dir) {
-  System& sys = ds.local();
-  const ParticleStore& s = sys.store();
+// The snapshot's totals over the ranks (GADGET's NumPart_Total).
+SnapshotFiles snapshot_files(DistributedSystem& ds) {
+  const ParticleStore& s = ds.local().store();
   std::array<std::uint64_t, 6> mine{};
   for (std::size_t i = 0; i < s.size(); ++i) ++mine[s.has(Attr::Type) ? std::min<int>(s.flags(Attr::Type)[i], 5) : 1];
   SnapshotFiles part{.files = ds.ranks()};
   MPI_Allreduce(mine.data(), part.total.data(), 6, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);
+  return part;
+}
+
+// This rank's file of the snapshot at the current step.
+void write_rank_snapshot(DistributedSystem& ds, const SceneDesc& scene, const std::string& dir,
+                         const SnapshotFiles& part) {
+  System& sys = ds.local();
   const std::string path = rank_snapshot_path(dir, sys.step_index(), ds.rank(), scene.output.format);
   if (scene.output.format == "csv")
     write_snapshot_csv(sys, path);
@@ -88,25 +127,24 @@ void write_rank_snapshot(DistributedSystem& ds, const SceneDesc& scene, const st
 }  // namespace
 
 int run_distributed(const RunOptions& o) {
-  const int rank = world_rank();
-  const bool root = rank == 0;
+  const bool root = world_rank() == 0;
   SceneDesc scene;
   std::unique_ptr<oneapi::tbb::global_control> limit;
-  std::unique_ptr<DistributedSystem> ds;
-  // Every rank reads the scene and builds its part: the same errors on all.
-  if (const int c = on_all(true, [&] {
+  // Every rank reads the scene (the same errors on all), then builds its part.
+  if (const int c = on_all([&] {
         scene = parse_scene(read_scene_file(o.scene), o.scene, o.sets);
         apply_cli_overrides(o, scene);
         check_options(o, scene);
         limit = limit_threads(scene, o.quiet || !root);
-        ds = std::make_unique<DistributedSystem>(scene, MPI_COMM_WORLD);
-        check_start(o.scene, scene, ds->local());
       }))
     return c;
+  std::unique_ptr<DistributedSystem> ds;
+  if (const int c = on_all([&] { ds = std::make_unique<DistributedSystem>(scene, MPI_COMM_WORLD); })) return c;
+  if (const int c = on_all([&] { check_start(o.scene, scene, ds->local()); })) return c;
   const std::string dir = !o.out.empty() ? o.out : !scene.output.dir.empty() ? scene.output.dir : "out/" + scene.name;
   std::optional<FolderLock> lock;
   std::unique_ptr<DiagnosticsWriter> diag;
-  if (const int c = on_all(false, [&] {
+  if (const int c = on_all([&] {
         if (!root) return;
         create_folder(dir);
         lock.emplace(dir);
@@ -120,37 +158,76 @@ int run_distributed(const RunOptions& o) {
 
   const std::int64_t diag_every = scene.output.diagnostics_every, snap_every = scene.output.snapshot_every;
   const double t_end = scene.t_end.value_or(std::numeric_limits<double>::infinity());
+  // The accuracy guard on the whole system's energy: every rank holds the
+  // same diagnostics, so every rank takes the same decision.
+  const double bound = energy_bound(scene, ds->local());
+  double e0 = 0.0, scale = 1.0, warned = 0.0;
+  bool stopped = false;
   std::int64_t last_row = -1, last_snapshot = -1;
-  auto observe = [&](bool at_time, bool final) {
+  // One output time: the diagnostics row (collective, then rank 0 writes),
+  // then each rank's snapshot file, each agreed.
+  auto observe = [&](bool at_time, bool final) -> int {
     const std::int64_t k = ds->local().step_index();
     if (diag_every > 0 && last_row != k && (k % diag_every == 0 || at_time || final)) {
-      const Diagnostics d = ds->diagnostics();
-      if (diag) diag->write(d);
+      Diagnostics d;
+      if (const int c = on_all([&] { d = ds->diagnostics(); })) return c;
+      if (const int c = on_all([&] {
+            if (diag) diag->write(d);
+          }))
+        return c;
       last_row = k;
+      if (k == 0) {
+        e0 = d.energy();
+        scale = e0 != 0.0 ? std::abs(e0) : d.kinetic + std::abs(d.potential);
+        if (!(scale > 0.0)) scale = 1.0;
+      } else if (bound > 0.0) {
+        const double err = std::abs(d.energy() - e0) / scale;
+        if (err > bound && !(err < 10.0 * warned)) {
+          if (root)
+            std::fprintf(
+                stderr,
+                "%s: the energy error |E - E0| / |E0| = %s at step %lld passed "
+                "simulation.max_energy_error = %s%s\n",
+                scene.accuracy.stop_on_energy_error ? "error" : "warning", format_number(err).c_str(),
+                static_cast<long long>(k), format_number(bound).c_str(),
+                scene.accuracy.stop_on_energy_error ? "; the run stops here (on_energy_error = \"warn\" goes on)" : "");
+          warned = err;
+          stopped = scene.accuracy.stop_on_energy_error;
+        }
+      }
     }
-    if (last_snapshot != k && ((snap_every > 0 && k % snap_every == 0) || k == 0 || at_time || final)) {
-      ds->local().ensure_accelerations();
-      write_rank_snapshot(*ds, scene, dir);
+    if (last_snapshot != k && ((snap_every > 0 && k % snap_every == 0) || k == 0 || at_time || final || stopped)) {
+      if (const int c = on_all([&] { ds->local().ensure_accelerations(); })) return c;
+      SnapshotFiles part;
+      if (const int c = on_all([&] { part = snapshot_files(*ds); })) return c;
+      if (const int c = on_all([&] { write_rank_snapshot(*ds, scene, dir, part); })) return c;
       last_snapshot = k;
     }
+    return 0;
   };
-  if (const int c = on_all(false, [&] { observe(false, false); })) return c;
+  if (const int c = observe(false, false)) return c;
   const std::int64_t total = scene.steps;
   Progress progress(total, o.quiet || !root);
   if (scene.t_end) progress.set_time_goal(0.0, t_end);
   auto more = [&] { return scene.t_end ? ds->local().time() < t_end : ds->local().step_index() < total; };
-  const int c = on_all(false, [&] {
-    while (more()) {
-      const double out = next_output_time(scene.output, ds->local().time());
-      const double landing = std::min(out, t_end);
-      ds->step_until(landing);
-      progress.update(ds->local().step_index(), ds->local().time(), ds->size());
-      observe(out <= t_end && ds->local().time() == landing, false);
-    }
-    observe(false, true);
-    if (diag) diag->close();
-  });
+  int c = 0;
+  while (c == 0 && !stopped && more()) {
+    const double out = next_output_time(scene.output, ds->local().time());
+    const double landing = std::min(out, t_end);
+    c = on_all([&] { ds->step_until(landing); });
+    if (c != 0) break;
+    progress.update(ds->local().step_index(), ds->local().time(), ds->size());
+    c = observe(out <= t_end && ds->local().time() == landing, false);
+  }
   progress.finish(ds->local().step_index(), ds->local().time(), ds->size());
+  // The final state is always on disk (after a failed step: the last good one).
+  const int final_code = observe(false, true);
+  if (const int cl = on_all([&] {
+        if (diag) diag->close();
+      });
+      cl != 0 && c == 0)
+    c = cl;
+  if (c == 0) c = final_code;
   if (c != 0) {
     if (root)
       std::fprintf(stderr, "partix: stopped at step %lld on %d ranks; outputs up to the last good step are in %s\n",
@@ -162,12 +239,12 @@ int run_distributed(const RunOptions& o) {
     std::fprintf(stderr,
                  "%d MPI ranks: %llu particles (%llu to %llu a rank), work max / mean %.3f, %.3g MB exchanged in "
                  "the last step (at most %.3g MB by one rank), force time %.3g s on the slowest rank against %.3g s "
-                 "on average\n",
+                 "on average, %.3g s in MPI calls\n",
                  st.ranks, static_cast<unsigned long long>(st.particles),
                  static_cast<unsigned long long>(st.min_particles), static_cast<unsigned long long>(st.max_particles),
-                 st.work_balance, st.exchange_bytes / 1e6, st.max_rank_bytes / 1e6, st.max_compute_s,
-                 st.mean_compute_s);
-  return 0;
+                 st.work_balance, st.exchange_bytes / 1e6, st.max_rank_bytes / 1e6, st.max_compute_s, st.mean_compute_s,
+                 st.max_comm_s);
+  return stopped ? kExitAccuracy : 0;
 }
 
 }  // namespace partix::cli

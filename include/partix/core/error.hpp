@@ -40,6 +40,20 @@ class SolverError : public Error {
   using Error::Error;
 };
 
+/// A step that succeeded here was rolled back because it failed in another
+/// process of the same run (System::set_commit_vote; MPI ranks).
+class StepVetoed : public Error {
+ public:
+  /// kind: what the other process threw (StepVote: 1 non-finite state,
+  /// 2 solver failure, 3 anything else); rank: the first that failed.
+  StepVetoed(int kind_, int rank_)
+      : Error("the step failed on MPI rank " + std::to_string(rank_) + " (its error is in its output)"),
+        kind(kind_),
+        rank(rank_) {}
+  int kind;
+  int rank;
+};
+
 /// An output (diagnostics, snapshot, checkpoint) could not be written. The
 /// message names the file.
 class OutputError : public Error {

@@ -25,11 +25,14 @@ struct LetNode {
   double quad[6] = {0, 0, 0, 0, 0, 0};  ///< traceless quadrupole about com (OctreeMoments::quad)
   std::uint32_t next = 0;               ///< index after this node's subtree (k + 1: no children here)
   std::uint32_t begin = 0, end = 0;     ///< its particles in LetTree::points (empty for a cell sent whole)
+  std::uint32_t pad = 0;                ///< explicit, so no byte of a node sent between processes is undefined
 };
+static_assert(sizeof(LetNode) == 11 * sizeof(double) + 4 * sizeof(std::uint32_t));
 
 struct LetPoint {
   double x = 0.0, y = 0.0, z = 0.0, m = 0.0;
 };
+static_assert(sizeof(LetPoint) == 4 * sizeof(double));
 
 struct LetTree {
   std::vector<LetNode> nodes;
@@ -42,6 +45,7 @@ struct TargetBox {
   double lo[3] = {0.0, 0.0, 0.0};
   double hi[3] = {0.0, 0.0, 0.0};
 };
+static_assert(sizeof(TargetBox) == 6 * sizeof(double));
 
 /// Tight boxes covering a tree's particles: its largest nodes of at most
 /// max(group_size, size / max_boxes) particles, so every walk group of

@@ -54,7 +54,8 @@ class DistributedSystem {
   /// implicit, Wisdom-Holman and block-step integrators (their step sizes
   /// or Kepler parts would differ between ranks), kernels other than
   /// gravity and the per-particle fields (uniform, drag, central,
-  /// em_field), emitters.
+  /// em_field), generated springs, emitters, colliders. The run talks on
+  /// its own duplicate of comm.
   DistributedSystem(const SceneDesc& scene, MPI_Comm comm);
   ~DistributedSystem();
   DistributedSystem(const DistributedSystem&) = delete;
@@ -69,8 +70,8 @@ class DistributedSystem {
 
   /// Decomposition (every `rebalance_every` steps) and migration, then one
   /// step of dt on every rank. A step that fails on any rank fails on
-  /// every rank (its error there, "failed on rank r" elsewhere), each
-  /// having rolled back to its last good state.
+  /// every rank, each rolled back to its last good state: the rank's own
+  /// error there, StepVetoed (what failed, and where) on the others.
   void step();
   /// The same ending at t_limit at the latest (System::step_until).
   void step_until(double t_limit);
