@@ -12,6 +12,7 @@
 namespace partix {
 struct SceneDesc;
 struct OutputDesc;
+struct CheckpointRun;
 class System;
 struct Diagnostics;
 }  // namespace partix
@@ -78,6 +79,13 @@ void apply_cli_overrides(const RunOptions& o, SceneDesc& s);
 std::unique_ptr<oneapi::tbb::global_control> limit_threads(SceneDesc& scene, bool quiet);
 /// The first output time (output.times, output.interval) after t; infinity when none is left.
 double next_output_time(const OutputDesc& o, double t);
+/// What a checkpoint keeps of a fresh run: the scene's text and the overrides.
+CheckpointRun checkpoint_run(const RunOptions& o, const SceneDesc& scene, const std::string& text);
+/// The scene a checkpoint's run resumes with: its own text and overrides,
+/// the command line's --steps, --t-end and --threads.
+SceneDesc resumed_scene(const CheckpointRun& run, const RunOptions& o);
+/// SceneError when the checkpointed state is at or past what the resume asks to reach.
+void check_resume_point(const std::string& dir, const SceneDesc& scene, const System& sys);
 /// Processes of the MPI job this program was started in (mpirun, srun);
 /// 0 when it was not (or the build has no MPI).
 int mpi_ranks();

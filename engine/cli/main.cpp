@@ -144,10 +144,11 @@ int main_checked(int argc, char** argv) {
 #endif
     return partix::cli::run(ro);
   }
-  // Under mpirun only `run` is distributed; the rest run on one process.
-  if (partix::cli::mpi_ranks() > 1) {
+  // Under mpirun only `run` and `resume` are distributed; the rest run on one process.
+  if (partix::cli::mpi_ranks() > 1 && !resume->parsed()) {
     std::fprintf(stderr,
-                 "error: only `partix run` runs on several MPI ranks; start the other commands without mpirun\n");
+                 "error: only `partix run` and `partix resume` run on several MPI ranks; start the other commands "
+                 "without mpirun\n");
     return kExitScene;
   }
   if (resume->parsed()) {
@@ -165,6 +166,9 @@ int main_checked(int argc, char** argv) {
       std::fprintf(stderr, "error: %s\n", e.message.c_str());
       return kExitScene;
     }
+#ifdef PARTIX_HAVE_MPI
+    if (partix::cli::mpi_ranks() > 0) return partix::cli::run_distributed(resume_o);
+#endif
     return partix::cli::run(resume_o);
   }
   if (scale->parsed()) {

@@ -13,11 +13,13 @@ namespace {
 
 int g_ranks = 0;
 
+#ifdef PARTIX_HAVE_MPI
 // The launchers' own variables: Open MPI's mpirun, PMI (MPICH, Slurm's
 // srun --mpi=pmi2) and PMIx (srun --mpi=pmix, Open MPI 5).
 bool launched_by_mpi() {
   return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK");
 }
+#endif
 
 }  // namespace
 

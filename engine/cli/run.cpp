@@ -385,8 +385,14 @@ int run_scene(const RunOptions& o) {
   for (const GeneratorDesc& g : scene.generators)
     if (const auto* f = g.get_if<FileGeneratorDesc>()) inputs.push_back(f->path);
   prepare_folder(dir, o.overwrite, snapshot_bytes(sys->store()), inputs);
-  // The scene as run (its text and overrides), for a resume: --steps and
-  // --dt are overrides too.
+  return execute(o, scene, *sys, dir, false, checkpoint_run(o, scene, text));
+}
+
+}  // namespace
+
+// The scene as run (its text and overrides), for a resume: --steps and
+// --dt are overrides too.
+CheckpointRun checkpoint_run(const RunOptions& o, const SceneDesc& scene, const std::string& text) {
   // Absolute: a resume from another folder still resolves the scene's files.
   CheckpointRun run{.scene_path = std::filesystem::absolute(o.scene).string(),
                     .scene_text = text,
@@ -395,8 +401,31 @@ int run_scene(const RunOptions& o) {
                     .t_end = scene.t_end.value_or(0.0),
                     .checkpoint_every = o.checkpoint_every};
   if (o.dt) run.sets.push_back("simulation.dt=" + format_number(*o.dt));
-  return execute(o, scene, *sys, dir, false, run);
+  return run;
 }
+
+SceneDesc resumed_scene(const CheckpointRun& run, const RunOptions& o) {
+  SceneDesc scene = parse_scene(run.scene_text, run.scene_path, run.sets);
+  scene.steps = o.steps ? *o.steps : run.steps;
+  scene.t_end.reset();
+  if (o.t_end)
+    scene.t_end = *o.t_end;
+  else if (!o.steps && run.t_end > 0.0)
+    scene.t_end = run.t_end;
+  if (o.threads) scene.system.threads = *o.threads;
+  return scene;
+}
+
+void check_resume_point(const std::string& dir, const SceneDesc& scene, const System& sys) {
+  if (scene.t_end && *scene.t_end <= sys.time())
+    throw SceneError(dir + ": the checkpoint is at t = " + format_number(sys.time()) + ", at or past t_end " +
+                     format_number(*scene.t_end) + " (give a larger --t-end to go on)");
+  if (!scene.t_end && scene.steps <= sys.step_index())
+    throw SceneError(dir + ": the checkpoint is at step " + std::to_string(sys.step_index()) + ", at or past --steps " +
+                     std::to_string(scene.steps) + " (give a larger --steps to go on)");
+}
+
+namespace {
 
 int resume_run(const RunOptions& o) {
   const std::string dir = o.scene;  // resume's argument is the run's folder
@@ -410,24 +439,12 @@ int resume_run(const RunOptions& o) {
   // replace it underneath.
   const FolderLock lock(dir);
   CheckpointRun run = read_checkpoint_run(checkpoint);
-  SceneDesc scene = parse_scene(run.scene_text, run.scene_path, run.sets);
-  scene.steps = o.steps ? *o.steps : run.steps;
-  scene.t_end.reset();
-  if (o.t_end)
-    scene.t_end = *o.t_end;
-  else if (!o.steps && run.t_end > 0.0)
-    scene.t_end = run.t_end;
-  if (o.threads) scene.system.threads = *o.threads;
+  SceneDesc scene = resumed_scene(run, o);
   const auto limit = limit_threads(scene, o.quiet);
   std::unique_ptr<System> sys = build_system(scene);
   read_checkpoint(*sys, checkpoint);
   const std::int64_t at = sys->step_index();
-  if (scene.t_end && *scene.t_end <= sys->time())
-    throw SceneError(dir + ": the checkpoint is at t = " + format_number(sys->time()) + ", at or past t_end " +
-                     format_number(*scene.t_end) + " (give a larger --t-end to go on)");
-  if (!scene.t_end && scene.steps <= at)
-    throw SceneError(dir + ": the checkpoint is at step " + std::to_string(at) + ", at or past --steps " +
-                     std::to_string(scene.steps) + " (give a larger --steps to go on)");
+  check_resume_point(dir, scene, *sys);
   run.steps = scene.steps;
   run.t_end = scene.t_end.value_or(0.0);
   RunOptions ro = o;

@@ -25,10 +25,10 @@ std::string numbered(const std::string& dir, const char* stem, std::int64_t step
 }
 
 // Exactly the names a run writes, so a user's snapshot_notes.csv is safe
-// (snapshot_NNNNNN.K.hdf5: file K of an MPI run's snapshot).
+// (snapshot_NNNNNN.K.hdf5, checkpoint.K.h5: rank K's file of an MPI run).
 bool is_output(const std::string& name) {
   static const std::regex outputs(
-      R"(((diagnostics|counters|profile|encounters)\.csv|snapshot_[0-9]{6,}(\.[0-9]+)?\.(csv|hdf5)|frame_[0-9]{6,}\.png|checkpoint\.h5)(\.tmp)?)");
+      R"(((diagnostics|counters|profile|encounters)\.csv|snapshot_[0-9]{6,}(\.[0-9]+)?\.(csv|hdf5)|frame_[0-9]{6,}\.png|checkpoint(\.[0-9]+)?\.h5)(\.tmp)?)");
   return std::regex_match(name, outputs);
 }
 
@@ -104,11 +104,12 @@ void trim_outputs(const std::string& dir, std::int64_t at, const SceneDesc& scen
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();
     std::smatch m;
-    static const std::regex numbered(R"((snapshot|frame)_([0-9]{6,})\.(csv|hdf5|png)(\.tmp)?)");
+    // snapshot_NNNNNN.K.hdf5: file K of an MPI run's snapshot.
+    static const std::regex numbered(R"((snapshot|frame)_([0-9]{6,})(\.[0-9]+)?\.(csv|hdf5|png)(\.tmp)?)");
     if (!std::regex_match(name, m, numbered)) continue;
     const std::int64_t k = std::stoll(m[2].str());
     const bool on_cadence = k == 0 || (m[1] == "snapshot" ? snap_every > 0 && k % snap_every == 0 : true);
-    if (k > at || m[4].matched || (k == at && !on_cadence)) fs::remove(e.path(), ec);
+    if (k > at || m[5].matched || (k == at && !on_cadence)) fs::remove(e.path(), ec);
   }
   const std::string diag = dir + "/diagnostics.csv";
   if (diag_every <= 0 || !fs::exists(diag, ec)) return;

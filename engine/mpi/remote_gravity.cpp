@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 
 #include "../forces/gravity_sums.hpp"
@@ -39,6 +40,17 @@ class RemoteKernel : public ForceKernel {
     const double* phi = potentials(s, own);
     for (std::size_t i = 0; i < s.n(); ++i) e[i] += 0.5 * s.mass(i) * phi[i];
     return true;
+  }
+  // The interactions of the last evaluation: the next decomposition's
+  // weights, so a resumed run balances (and migrates) as the straight one.
+  std::vector<std::uint8_t> save_state() const override {
+    std::vector<std::uint8_t> b(log_.particle_work.size() * sizeof(double));
+    if (!b.empty()) std::memcpy(b.data(), log_.particle_work.data(), b.size());
+    return b;
+  }
+  void restore_state(std::span<const std::uint8_t> b) override {
+    log_.particle_work.resize(b.size() / sizeof(double));
+    if (!b.empty()) std::memcpy(log_.particle_work.data(), b.data(), log_.particle_work.size() * sizeof(double));
   }
   void accumulate(const ForceState& s, double* a) const override {
     const auto t0 = Clock::now();

@@ -3,8 +3,10 @@
 at a small size on P ranks; diagnostics.csv from rank 0 against the same
 run on one process (energies to 1e-6, the same particle count), the
 snapshot as GADGET's multi-file layout (NumFilesPerSnapshot = P, totals
-over the files, every id once) read by h5py and by yt, and a scene that
-cannot run on several ranks refused on all with one message and exit 2.
+over the files, every id once) read by h5py and by yt, a run stopped at a
+checkpoint and resumed on the same P with the straight run's bits, and
+scenes that cannot run on several ranks refused on all with one message
+and exit 2.
 
 usage: cli_run.py MPIEXEC PARTIX_EXE SCENES WORKDIR RANKS
 """
@@ -85,6 +87,38 @@ if not failures:
     except ImportError:
         print("python3-yt is not installed: the yt check is skipped")
 
+# Checkpoints on the same P: a run stopped at step 10 and resumed to 20
+# gives the straight run's bits (diagnostics byte for byte, the final
+# snapshot's datasets exactly); a resume on more ranks is refused.
+base = [a for a in small if a not in ("--steps", "20")]
+straight = mpirun(ranks, "run", galaxy, "--out", os.path.join(work, "straight"), *base, "--steps", "20",
+                  "--checkpoint-every", "10")
+check(straight.returncode == 0, "straight run with checkpoints: " + straight.stderr[-2000:])
+part = mpirun(ranks, "run", galaxy, "--out", os.path.join(work, "part"), *base, "--steps", "10",
+              "--checkpoint-every", "10")
+check(part.returncode == 0, "run to step 10: " + part.stderr[-2000:])
+check(all(os.path.exists(os.path.join(work, "part", "checkpoint.%d.h5" % r)) for r in range(ranks)),
+      "one checkpoint file a rank")
+resumed = mpirun(ranks, "resume", os.path.join(work, "part"), "--steps", "20", "--quiet")
+check(resumed.returncode == 0, "resume to step 20: exit %d, %s" % (resumed.returncode, resumed.stderr[-2000:]))
+if straight.returncode == 0 and resumed.returncode == 0:
+    a = open(os.path.join(work, "straight", "diagnostics.csv"), "rb").read()
+    b = open(os.path.join(work, "part", "diagnostics.csv"), "rb").read()
+    check(a == b, "resumed diagnostics.csv is the straight run's, byte for byte")
+    for r in range(ranks):
+        name = "snapshot_000020.%d.hdf5" % r
+        with h5py.File(os.path.join(work, "straight", name), "r") as f, \
+                h5py.File(os.path.join(work, "part", name), "r") as g:
+            for k in range(6):
+                grp = "PartType%d" % k
+                if grp in f:
+                    for ds_name in ("Coordinates", "Velocities", "ParticleIDs"):
+                        check(grp in g and np.array_equal(f[grp][ds_name][:], g[grp][ds_name][:]),
+                              "%s %s/%s: the same bits after resume" % (name, grp, ds_name))
+more = mpirun(ranks + 1, "resume", os.path.join(work, "part"), "--steps", "30", "--quiet")
+check(more.returncode == 2 and "checkpoint.%d.h5" % ranks in more.stderr,
+      "resume on %d ranks refused: exit %d, %s" % (ranks + 1, more.returncode, more.stderr))
+
 # A scene the ranks cannot share: refused everywhere, one message, exit 2.
 bad = mpirun(ranks, "run", os.path.join(scenes, "galaxy.toml"), "--out", os.path.join(work, "bad"),
              "--set", 'simulation.integrator="dopri5"', "--quiet")
@@ -92,7 +126,8 @@ check(bad.returncode == 2, "dopri5 on %d ranks: exit %d" % (ranks, bad.returncod
 check(bad.stderr.count("error:") == 1 and "fixed-step" in bad.stderr, "one error naming the cause: " + bad.stderr)
 check(not os.path.exists(os.path.join(work, "bad")), "nothing written for a refused scene")
 other = mpirun(ranks, "info", galaxy)
-check(other.returncode == 2 and "only `partix run`" in other.stderr, "info under mpirun refused: " + other.stderr)
+check(other.returncode == 2 and "only `partix run` and `partix resume`" in other.stderr,
+      "info under mpirun refused: " + other.stderr)
 
 print("%d failures" % len(failures) if failures else "mpirun partix run: all checks passed")
 sys.exit(1 if failures else 0)

@@ -7,7 +7,9 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -17,6 +19,7 @@
 #include "../commands.hpp"
 #include "../progress.hpp"
 #include "../run_folder.hpp"
+#include "partix/io/checkpoint.hpp"
 #include "partix/io/csv.hpp"
 #include "partix/io/hdf5.hpp"
 #include "partix/mpi/distributed.hpp"
@@ -90,17 +93,26 @@ int on_all(F&& f) {
 }
 
 // What one rank-set run cannot do yet, refused before anything starts.
-void check_options(const RunOptions& o, const SceneDesc& s) {
-  if (o.resume)
-    throw SceneError("partix resume under mpirun: checkpoints of a run on several ranks are not written yet");
-  if (o.checkpoint_every > 0)
-    throw SceneError("--checkpoint-every: a run on several MPI ranks writes no checkpoints yet; run without it");
+void check_options(const SceneDesc& s) {
   if (s.output.frames_every > 0)
     throw SceneError(
         "output.frames_every: frames are not drawn on several MPI ranks yet (render the snapshots "
         "afterwards: partix render)");
   if (s.accuracy.close_encounter > 0.0)
     throw SceneError("simulation.close_encounter: not watched on several MPI ranks yet; run on one rank");
+}
+
+std::string checkpoint_path(const std::string& dir, int rank) {
+  return dir + "/checkpoint." + std::to_string(rank) + ".h5";
+}
+
+// SIGINT and SIGTERM (mpirun forwards them to every rank) end the run
+// between steps, once every rank has seen one: the ranks agree each step.
+std::atomic<int> g_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free);
+extern "C" void on_rank_signal(int sig) {
+  g_signal.store(sig, std::memory_order_relaxed);
+  std::signal(sig, SIG_DFL);
 }
 
 // The snapshot's totals over the ranks (GADGET's NumPart_Total).
@@ -128,31 +140,83 @@ void write_rank_snapshot(DistributedSystem& ds, const SceneDesc& scene, const st
 
 int run_distributed(const RunOptions& o) {
   const bool root = world_rank() == 0;
+  int ranks = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   SceneDesc scene;
+  CheckpointRun run;
   std::unique_ptr<oneapi::tbb::global_control> limit;
+  // A resume's argument is the run's folder, holding checkpoint.K.h5 of
+  // each rank K (written on this many ranks: the domains are the ranks').
+  const std::string ckpt = o.resume ? checkpoint_path(o.scene, world_rank()) : std::string();
   // Every rank reads the scene (the same errors on all), then builds its part.
   if (const int c = on_all([&] {
-        scene = parse_scene(read_scene_file(o.scene), o.scene, o.sets);
-        apply_cli_overrides(o, scene);
-        check_options(o, scene);
+        if (o.resume) {
+          std::error_code ec;
+          if (!std::filesystem::is_regular_file(ckpt, ec))
+            throw SceneError(o.scene + ": no " + std::filesystem::path(ckpt).filename().string() + " (a run on " +
+                             std::to_string(ranks) +
+                             " MPI ranks writes one a rank with --checkpoint-every N; resume on as many ranks as "
+                             "wrote them)");
+          if (std::filesystem::exists(checkpoint_path(o.scene, ranks), ec))
+            throw SceneError(o.scene + ": the checkpoints were written by more than " + std::to_string(ranks) +
+                             " MPI ranks; resume on as many ranks as wrote them");
+          run = read_checkpoint_run(ckpt);
+          scene = resumed_scene(run, o);
+        } else {
+          const std::string text = read_scene_file(o.scene);
+          scene = parse_scene(text, o.scene, o.sets);
+          apply_cli_overrides(o, scene);
+          run = checkpoint_run(o, scene, text);
+        }
+        check_options(scene);
         limit = limit_threads(scene, o.quiet || !root);
       }))
     return c;
   std::unique_ptr<DistributedSystem> ds;
   if (const int c = on_all([&] { ds = std::make_unique<DistributedSystem>(scene, MPI_COMM_WORLD); })) return c;
-  if (const int c = on_all([&] { check_start(o.scene, scene, ds->local()); })) return c;
-  const std::string dir = !o.out.empty() ? o.out : !scene.output.dir.empty() ? scene.output.dir : "out/" + scene.name;
+  const std::string dir = o.resume                    ? o.scene
+                          : !o.out.empty()            ? o.out
+                          : !scene.output.dir.empty() ? scene.output.dir
+                                                      : "out/" + scene.name;
+  std::int64_t at = 0;
+  if (o.resume) {
+    // Each rank takes back its own particles and state; the files must be
+    // of one step (a set cut short by a failure is refused).
+    if (const int c = on_all([&] { read_checkpoint(ds->local(), ckpt); })) return c;
+    at = ds->local().step_index();
+    std::vector<std::int64_t> steps(static_cast<std::size_t>(ranks));
+    MPI_Allgather(&at, 1, MPI_INT64_T, steps.data(), 1, MPI_INT64_T, MPI_COMM_WORLD);
+    if (const int c = on_all([&] {
+          for (const std::int64_t s : steps)
+            if (s != at)
+              throw SceneError(dir + ": the ranks' checkpoints are of different steps (" + std::to_string(steps[0]) +
+                               " and " + std::to_string(s) + "): the last checkpoint was cut short");
+          check_resume_point(dir, scene, ds->local());
+        }))
+      return c;
+    run.steps = scene.steps;
+    run.t_end = scene.t_end.value_or(0.0);
+    if (o.checkpoint_every_given) run.checkpoint_every = o.checkpoint_every;
+  } else if (const int c = on_all([&] { check_start(o.scene, scene, ds->local()); })) {
+    return c;
+  }
+  const std::int64_t ckpt_every = run.checkpoint_every;
   std::optional<FolderLock> lock;
   std::unique_ptr<DiagnosticsWriter> diag;
   if (const int c = on_all([&] {
         if (!root) return;
-        create_folder(dir);
+        if (!o.resume) create_folder(dir);
         lock.emplace(dir);
-        std::vector<std::string> inputs;
-        for (const GeneratorDesc& g : scene.generators)
-          if (const auto* f = g.get_if<FileGeneratorDesc>()) inputs.push_back(f->path);
-        prepare_folder(dir, o.overwrite, 200.0 * static_cast<double>(placed_particles(scene)) + 1e6, inputs);
-        if (scene.output.diagnostics_every > 0) diag = std::make_unique<DiagnosticsWriter>(dir + "/diagnostics.csv");
+        if (o.resume) {
+          trim_outputs(dir, at, scene);
+        } else {
+          std::vector<std::string> inputs;
+          for (const GeneratorDesc& g : scene.generators)
+            if (const auto* f = g.get_if<FileGeneratorDesc>()) inputs.push_back(f->path);
+          prepare_folder(dir, o.overwrite, 200.0 * static_cast<double>(placed_particles(scene)) + 1e6, inputs);
+        }
+        if (scene.output.diagnostics_every > 0)
+          diag = std::make_unique<DiagnosticsWriter>(dir + "/diagnostics.csv", o.resume);
       }))
     return c;
 
@@ -161,9 +225,16 @@ int run_distributed(const RunOptions& o) {
   // The accuracy guard on the whole system's energy: every rank holds the
   // same diagnostics, so every rank takes the same decision.
   const double bound = energy_bound(scene, ds->local());
-  double e0 = 0.0, scale = 1.0, warned = 0.0;
+  double e0 = run.energy0, scale = run.energy_scale > 0.0 ? run.energy_scale : 1.0, warned = 0.0;
   bool stopped = false;
-  std::int64_t last_row = -1, last_snapshot = -1;
+  std::int64_t last_row = o.resume ? at : -1, last_snapshot = o.resume ? at : -1, last_checkpoint = o.resume ? at : -1;
+  // Every rank's file of one checkpoint, agreed.
+  auto save = [&]() -> int {
+    run.energy0 = e0, run.energy_scale = scale;
+    const int c = on_all([&] { write_checkpoint(ds->local(), run, checkpoint_path(dir, ds->rank())); });
+    if (c == 0) last_checkpoint = ds->local().step_index();
+    return c;
+  };
   // One output time: the diagnostics row (collective, then rank 0 writes),
   // then each rank's snapshot file, each agreed.
   auto observe = [&](bool at_time, bool final) -> int {
@@ -176,7 +247,7 @@ int run_distributed(const RunOptions& o) {
           }))
         return c;
       last_row = k;
-      if (k == 0) {
+      if (k == 0 && !o.resume) {
         e0 = d.energy();
         scale = e0 != 0.0 ? std::abs(e0) : d.kinetic + std::abs(d.potential);
         if (!(scale > 0.0)) scale = 1.0;
@@ -203,15 +274,25 @@ int run_distributed(const RunOptions& o) {
       if (const int c = on_all([&] { write_rank_snapshot(*ds, scene, dir, part); })) return c;
       last_snapshot = k;
     }
+    if (ckpt_every > 0 && k % ckpt_every == 0 && k > 0 && last_checkpoint != k)
+      if (const int c = save()) return c;
     return 0;
   };
-  if (const int c = observe(false, false)) return c;
+  g_signal.store(0);
+  std::signal(SIGINT, on_rank_signal);
+  std::signal(SIGTERM, on_rank_signal);
+  if (!o.resume)
+    if (const int c = observe(false, false)) return c;
   const std::int64_t total = scene.steps;
   Progress progress(total, o.quiet || !root);
-  if (scene.t_end) progress.set_time_goal(0.0, t_end);
+  if (scene.t_end) progress.set_time_goal(ds->local().time(), t_end);
   auto more = [&] { return scene.t_end ? ds->local().time() < t_end : ds->local().step_index() < total; };
   int c = 0;
+  int sig = 0;
   while (c == 0 && !stopped && more()) {
+    int mine = g_signal.load(std::memory_order_relaxed);
+    MPI_Allreduce(&mine, &sig, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    if (sig != 0) break;
     const double out = next_output_time(scene.output, ds->local().time());
     const double landing = std::min(out, t_end);
     c = on_all([&] { ds->step_until(landing); });
@@ -228,6 +309,21 @@ int run_distributed(const RunOptions& o) {
       cl != 0 && c == 0)
     c = cl;
   if (c == 0) c = final_code;
+  // A stopped run, a run with checkpoints and a resumed one end with a
+  // checkpoint (unless the cadence just wrote it), so each can go on.
+  if ((sig != 0 || ckpt_every > 0 || o.resume) && last_checkpoint != ds->local().step_index())
+    if (const int cs = save(); cs != 0 && c == 0) c = cs;
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  if (sig != 0 && c == 0) {
+    if (root)
+      std::fprintf(stderr,
+                   "partix: stopped by %s after step %lld on %d ranks; the outputs of every step up to it are "
+                   "complete in %s, with a checkpoint: mpirun -np %d partix resume %s\n",
+                   sig == SIGINT ? "SIGINT" : "SIGTERM", static_cast<long long>(ds->local().step_index()), ranks,
+                   dir.c_str(), ranks, dir.c_str());
+    return 128 + sig;
+  }
   if (c != 0) {
     if (root)
       std::fprintf(stderr, "partix: stopped at step %lld on %d ranks; outputs up to the last good step are in %s\n",
