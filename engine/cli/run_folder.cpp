@@ -28,7 +28,7 @@ std::string numbered(const std::string& dir, const char* stem, std::int64_t step
 // (snapshot_NNNNNN.K.hdf5, checkpoint.K.h5: rank K's file of an MPI run).
 bool is_output(const std::string& name) {
   static const std::regex outputs(
-      R"(((diagnostics|counters|profile|encounters)\.csv|snapshot_[0-9]{6,}(\.[0-9]+)?\.(csv|hdf5)|frame_[0-9]{6,}\.png|checkpoint(\.[0-9]+)?\.h5)(\.tmp)?)");
+      R"(((diagnostics|counters|profile|encounters)\.csv|snapshot_[0-9]{6,}(\.[0-9]+)?\.(csv|hdf5)|frame_[0-9]{6,}\.png|checkpoint(\.[0-9]+\.h5(\.next)?|\.h5|\.next))(\.tmp)?)");
   return std::regex_match(name, outputs);
 }
 

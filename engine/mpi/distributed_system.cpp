@@ -2,6 +2,7 @@
 // its steps, and the reductions of what the ranks measure.
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <exception>
 #include <numeric>
@@ -63,6 +64,10 @@ void check_distributable(const SceneDesc& s) {
   if (!s.emitters.empty())
     throw SceneError("[[emitters]]: emitters are not yet distributed over MPI ranks; run the scene on one rank");
   // A contact would re-evaluate one rank's accelerations alone.
+  if (!s.system.rollback)
+    throw SceneError(
+        "simulation.rollback = false: on several MPI ranks a step that fails on one rank is undone on "
+        "every rank, which needs each rank's last good state; leave rollback on");
   if (!s.colliders.empty())
     throw SceneError("[[colliders]]: colliders are not yet distributed over MPI ranks; run the scene on one rank");
 }
@@ -88,7 +93,39 @@ void keep_range(ParticleStore& s, std::size_t b, std::size_t e) {
 
 }  // namespace
 
+namespace {
+
+// Runs f on every rank; a failure anywhere is a failure everywhere, so no
+// rank waits in a collective the failed one never reaches.
+template <class F>
+void together(const mpi::Comm& comm, F&& f) {
+  std::exception_ptr error;
+  try {
+    f();
+  } catch (...) {
+    error = std::current_exception();
+  }
+  const std::vector<int> failed = comm.allgather<int>(error ? 1 : 0);
+  if (error) std::rethrow_exception(error);
+  for (std::size_t r = 0; r < failed.size(); ++r)
+    if (failed[r]) throw StepVetoed(3, static_cast<int>(r));
+}
+
+}  // namespace
+
 DistributedSystem::DistributedSystem(const SceneDesc& scene, MPI_Comm comm) : impl_(std::make_unique<Impl>(comm)) {
+  // The rank-local part first, agreed: a rank whose build fails (memory, a
+  // file missing on its node) must not leave the others in a collective.
+  together(impl_->comm, [&] { build_local(scene); });
+  decompose();
+  sys_->ensure_accelerations();  // collective: the gravity kernels exchange
+  impl_->step_bytes = impl_->log.bytes;
+  impl_->step_compute_s = impl_->log.compute_s - impl_->log.comm_s;
+  impl_->step_comm_s = impl_->log.comm_s;
+  impl_->step_work = impl_->log.work;
+}
+
+void DistributedSystem::build_local(const SceneDesc& scene) {
   check_distributable(scene);
   sys_ = build_system(scene);
   check_kernels(*sys_);
@@ -121,12 +158,6 @@ DistributedSystem::DistributedSystem(const SceneDesc& scene, MPI_Comm comm) : im
   keep_range(s, n * r / p, n * (r + 1) / p);
   s.restore_ids(impl_->next_id);
   sys_->state_changed();
-  decompose();
-  sys_->ensure_accelerations();  // collective: the gravity kernels exchange
-  impl_->step_bytes = impl_->log.bytes;
-  impl_->step_compute_s = impl_->log.compute_s - impl_->log.comm_s;
-  impl_->step_comm_s = impl_->log.comm_s;
-  impl_->step_work = impl_->log.work;
 }
 
 DistributedSystem::~DistributedSystem() = default;
@@ -135,6 +166,18 @@ int DistributedSystem::rank() const { return impl_->comm.rank(); }
 int DistributedSystem::ranks() const { return impl_->comm.size(); }
 
 void DistributedSystem::decompose() {
+  // Its local work sits between collectives: a rank that fails there (out
+  // of memory) cannot tell the others, so it ends the job rather than
+  // leave them waiting.
+  try {
+    decompose_now();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "partix: [MPI rank %d] the domain decomposition failed: %s\n", rank(), e.what());
+    MPI_Abort(impl_->comm.get(), 4);
+  }
+}
+
+void DistributedSystem::decompose_now() {
   const auto t0 = std::chrono::steady_clock::now();
   ParticleStore& s = sys_->store();
   const std::vector<double>& w = impl_->log.particle_work;
@@ -151,26 +194,6 @@ void DistributedSystem::decompose() {
   sys_->particles_migrated();
   impl_->migrate_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
-
-namespace {
-
-// Runs f on every rank; a failure anywhere is a failure everywhere, so no
-// rank waits in a collective the failed one never reaches.
-template <class F>
-void together(const mpi::Comm& comm, F&& f) {
-  std::exception_ptr error;
-  try {
-    f();
-  } catch (...) {
-    error = std::current_exception();
-  }
-  const std::vector<int> failed = comm.allgather<int>(error ? 1 : 0);
-  if (error) std::rethrow_exception(error);
-  for (std::size_t r = 0; r < failed.size(); ++r)
-    if (failed[r]) throw Error("failed on MPI rank " + std::to_string(r) + " (its error is in its output)");
-}
-
-}  // namespace
 
 void DistributedSystem::step() {
   impl_->log.reset();

@@ -99,7 +99,14 @@ part = mpirun(ranks, "run", galaxy, "--out", os.path.join(work, "part"), *base, 
 check(part.returncode == 0, "run to step 10: " + part.stderr[-2000:])
 check(all(os.path.exists(os.path.join(work, "part", "checkpoint.%d.h5" % r)) for r in range(ranks)),
       "one checkpoint file a rank")
+left = [f for f in os.listdir(os.path.join(work, "part")) if f.endswith(".next") or f.endswith(".tmp")]
+check(not left, "no .next, commit mark or temporary left after a checkpoint: %s" % left)
+# A checkpoint cut short (a rank's .next written, no commit mark): the
+# resume drops it and goes on from the last whole set.
+with open(os.path.join(work, "part", "checkpoint.0.h5.next"), "wb") as f:
+    f.write(b"cut short")
 resumed = mpirun(ranks, "resume", os.path.join(work, "part"), "--steps", "20", "--quiet")
+check(not os.path.exists(os.path.join(work, "part", "checkpoint.0.h5.next")), "the cut-short .next is removed")
 check(resumed.returncode == 0, "resume to step 20: exit %d, %s" % (resumed.returncode, resumed.stderr[-2000:]))
 if straight.returncode == 0 and resumed.returncode == 0:
     a = open(os.path.join(work, "straight", "diagnostics.csv"), "rb").read()
@@ -125,6 +132,9 @@ bad = mpirun(ranks, "run", os.path.join(scenes, "galaxy.toml"), "--out", os.path
 check(bad.returncode == 2, "dopri5 on %d ranks: exit %d" % (ranks, bad.returncode))
 check(bad.stderr.count("error:") == 1 and "fixed-step" in bad.stderr, "one error naming the cause: " + bad.stderr)
 check(not os.path.exists(os.path.join(work, "bad")), "nothing written for a refused scene")
+norb = mpirun(ranks, "run", galaxy, "--out", os.path.join(work, "norb"), "--set", "simulation.rollback=false",
+              "--quiet")
+check(norb.returncode == 2 and "rollback" in norb.stderr, "rollback = false refused: " + norb.stderr)
 other = mpirun(ranks, "info", galaxy)
 check(other.returncode == 2 and "only `partix run` and `partix resume`" in other.stderr,
       "info under mpirun refused: " + other.stderr)

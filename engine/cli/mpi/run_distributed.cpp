@@ -73,8 +73,8 @@ int on_all(F&& f) {
   std::string message;
   try {
     f();
-  } catch (const StepVetoed& e) {
-    code = e.kind == 3 ? kExitOutput : kExitNonFinite;  // the failing rank says why
+  } catch (const StepVetoed&) {
+    code = 0;  // the failing rank says why, and its code is the worst
   } catch (const SceneError& e) {
     code = kExitScene, message = e.what();
   } catch (const NonFiniteError& e) {
@@ -106,6 +106,16 @@ std::string checkpoint_path(const std::string& dir, int rank) {
   return dir + "/checkpoint." + std::to_string(rank) + ".h5";
 }
 
+// Rank 0 writes it once every rank's checkpoint.K.h5.next is whole, and
+// removes it once every rank has renamed its file.
+std::string commit_mark(const std::string& dir) { return dir + "/checkpoint.next"; }
+
+void rename_whole(const std::string& from, const std::string& to) {
+  std::error_code ec;
+  std::filesystem::rename(from, to, ec);
+  if (ec) throw OutputError(to + ": cannot rename " + from + " (" + ec.message() + ")");
+}
+
 // SIGINT and SIGTERM (mpirun forwards them to every rank) end the run
 // between steps, once every rank has seen one: the ranks agree each step.
 std::atomic<int> g_signal{0};
@@ -113,6 +123,12 @@ static_assert(std::atomic<int>::is_always_lock_free);
 extern "C" void on_rank_signal(int sig) {
   g_signal.store(sig, std::memory_order_relaxed);
   std::signal(sig, SIG_DFL);
+}
+
+int agreed_signal() {
+  int mine = g_signal.load(std::memory_order_relaxed), sig = 0;
+  MPI_Allreduce(&mine, &sig, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  return sig;
 }
 
 // The snapshot's totals over the ranks (GADGET's NumPart_Total).
@@ -148,6 +164,25 @@ int run_distributed(const RunOptions& o) {
   // A resume's argument is the run's folder, holding checkpoint.K.h5 of
   // each rank K (written on this many ranks: the domains are the ranks').
   const std::string ckpt = o.resume ? checkpoint_path(o.scene, world_rank()) : std::string();
+  if (o.resume) {
+    // A run stopped in its last checkpoint: with the commit mark, every
+    // rank's .next was whole and the renames had begun (they are finished
+    // here); without it the set was cut short, and the last whole one stands.
+    std::error_code ec;
+    const bool committed = std::filesystem::exists(commit_mark(o.scene), ec);
+    if (const int c = on_all([&] {
+          if (!std::filesystem::is_regular_file(ckpt + ".next", ec)) return;
+          if (committed)
+            rename_whole(ckpt + ".next", ckpt);
+          else
+            std::filesystem::remove(ckpt + ".next", ec);
+        }))
+      return c;
+    if (const int c = on_all([&] {
+          if (world_rank() == 0 && committed) std::filesystem::remove(commit_mark(o.scene), ec);
+        }))
+      return c;
+  }
   // Every rank reads the scene (the same errors on all), then builds its part.
   if (const int c = on_all([&] {
         if (o.resume) {
@@ -228,12 +263,26 @@ int run_distributed(const RunOptions& o) {
   double e0 = run.energy0, scale = run.energy_scale > 0.0 ? run.energy_scale : 1.0, warned = 0.0;
   bool stopped = false;
   std::int64_t last_row = o.resume ? at : -1, last_snapshot = o.resume ? at : -1, last_checkpoint = o.resume ? at : -1;
-  // Every rank's file of one checkpoint, agreed.
+  // Every rank's file of one checkpoint, in two phases: each writes
+  // checkpoint.K.h5.next, and only once all have does each rename its own,
+  // so a failure while writing leaves the last set whole, and one between
+  // the renames leaves complete .next files that a resume takes.
   auto save = [&]() -> int {
     run.energy0 = e0, run.energy_scale = scale;
-    const int c = on_all([&] { write_checkpoint(ds->local(), run, checkpoint_path(dir, ds->rank())); });
-    if (c == 0) last_checkpoint = ds->local().step_index();
-    return c;
+    const std::string path = checkpoint_path(dir, ds->rank());
+    if (const int c = on_all([&] { write_checkpoint(ds->local(), run, path + ".next"); })) return c;
+    if (const int c = on_all([&] {
+          if (root) write_file_whole(commit_mark(dir), std::to_string(ds->local().step_index()) + "\n");
+        }))
+      return c;
+    if (const int c = on_all([&] { rename_whole(path + ".next", path); })) return c;
+    if (const int c = on_all([&] {
+          std::error_code ec;
+          if (root) std::filesystem::remove(commit_mark(dir), ec);
+        }))
+      return c;
+    last_checkpoint = ds->local().step_index();
+    return 0;
   };
   // One output time: the diagnostics row (collective, then rank 0 writes),
   // then each rank's snapshot file, each agreed.
@@ -290,8 +339,7 @@ int run_distributed(const RunOptions& o) {
   int c = 0;
   int sig = 0;
   while (c == 0 && !stopped && more()) {
-    int mine = g_signal.load(std::memory_order_relaxed);
-    MPI_Allreduce(&mine, &sig, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    sig = agreed_signal();
     if (sig != 0) break;
     const double out = next_output_time(scene.output, ds->local().time());
     const double landing = std::min(out, t_end);
@@ -300,19 +348,21 @@ int run_distributed(const RunOptions& o) {
     progress.update(ds->local().step_index(), ds->local().time(), ds->size());
     c = observe(out <= t_end && ds->local().time() == landing, false);
   }
+  if (c == 0 && sig == 0) sig = agreed_signal();  // one that came during the last step
   progress.finish(ds->local().step_index(), ds->local().time(), ds->size());
-  // The final state is always on disk (after a failed step: the last good one).
-  const int final_code = observe(false, true);
+  if (c == 0) {
+    // A stopped run, a run with checkpoints and a resumed one end with a
+    // checkpoint (unless the cadence just wrote it), so each can go on;
+    // before the final outputs, whose evaluations are not the straight run's.
+    if ((sig != 0 || ckpt_every > 0 || o.resume) && last_checkpoint != ds->local().step_index()) c = save();
+    // The final state is always on disk, whatever the cadence.
+    if (c == 0) c = observe(false, true);
+  }
   if (const int cl = on_all([&] {
         if (diag) diag->close();
       });
       cl != 0 && c == 0)
     c = cl;
-  if (c == 0) c = final_code;
-  // A stopped run, a run with checkpoints and a resumed one end with a
-  // checkpoint (unless the cadence just wrote it), so each can go on.
-  if ((sig != 0 || ckpt_every > 0 || o.resume) && last_checkpoint != ds->local().step_index())
-    if (const int cs = save(); cs != 0 && c == 0) c = cs;
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   if (sig != 0 && c == 0) {

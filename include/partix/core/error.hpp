@@ -47,7 +47,7 @@ class StepVetoed : public Error {
   /// kind: what the other process threw (StepVote: 1 non-finite state,
   /// 2 solver failure, 3 anything else); rank: the first that failed.
   StepVetoed(int kind_, int rank_)
-      : Error("the step failed on MPI rank " + std::to_string(rank_) + " (its error is in its output)"),
+      : Error("failed on MPI rank " + std::to_string(rank_) + " (its error is in its output)"),
         kind(kind_),
         rank(rank_) {}
   int kind;

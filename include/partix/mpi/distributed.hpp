@@ -54,8 +54,9 @@ class DistributedSystem {
   /// implicit, Wisdom-Holman and block-step integrators (their step sizes
   /// or Kepler parts would differ between ranks), kernels other than
   /// gravity and the per-particle fields (uniform, drag, central,
-  /// em_field), generated springs, emitters, colliders. The run talks on
-  /// its own duplicate of comm.
+  /// em_field), generated springs, emitters, colliders, rollback off. A
+  /// failure on one rank throws on every rank (StepVetoed on the others).
+  /// The run talks on its own duplicate of comm.
   DistributedSystem(const SceneDesc& scene, MPI_Comm comm);
   ~DistributedSystem();
   DistributedSystem(const DistributedSystem&) = delete;
@@ -75,8 +76,11 @@ class DistributedSystem {
   void step();
   /// The same ending at t_limit at the latest (System::step_until).
   void step_until(double t_limit);
-  /// Re-balances and migrates now.
+  /// Re-balances and migrates now. A rank that fails in it (out of
+  /// memory) ends the job (MPI_Abort): the others wait in its collectives.
   void decompose();
+  /// Steps between decompositions (1, the default, and what the program
+  /// uses; a checkpoint resumes with the same bits only at 1).
   void set_rebalance_every(int steps) { rebalance_every_ = steps < 1 ? 1 : steps; }
 
   /// The whole system's diagnostics, summed in rank order; extra columns
@@ -88,6 +92,8 @@ class DistributedSystem {
   GatheredParticles gather(int root = 0);
 
  private:
+  void build_local(const SceneDesc& scene);
+  void decompose_now();
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::unique_ptr<System> sys_;
