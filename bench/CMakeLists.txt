@@ -23,10 +23,16 @@ if(PARTIX_MPI)
   target_link_libraries(bench_mpi PRIVATE partix_mpi partix_scene partix_flags)
   target_compile_definitions(bench_mpi PRIVATE PARTIX_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
   if(PARTIX_BUILD_TESTS)
-    add_test(NAME smoke.bench_mpi
-      COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe --allow-run-as-root
-              $<TARGET_FILE:bench_mpi> galaxy)
-    set_tests_properties(smoke.bench_mpi PROPERTIES LABELS "bench;mpi" PROCESSORS 2
-      ENVIRONMENT "PARTIX_BENCH_TINY=1;OMPI_MCA_mpi_yield_when_idle=1;OMPI_MCA_btl_vader_single_copy_mechanism=none")
+    foreach(_kind galaxy flock)
+      set(_name smoke.bench_mpi)
+      if(NOT _kind STREQUAL "galaxy")
+        set(_name smoke.bench_mpi_${_kind})
+      endif()
+      add_test(NAME ${_name}
+        COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe --allow-run-as-root
+                $<TARGET_FILE:bench_mpi> ${_kind})
+      set_tests_properties(${_name} PROPERTIES LABELS "bench;mpi" PROCESSORS 2
+        ENVIRONMENT "PARTIX_BENCH_TINY=1;OMPI_MCA_mpi_yield_when_idle=1;OMPI_MCA_btl_vader_single_copy_mechanism=none")
+    endforeach()
   endif()
 endif()

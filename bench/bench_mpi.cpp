@@ -1,14 +1,17 @@
 // The distributed engine's cost per step under mpirun: one row (rank 0) of
 // wall time, force time per rank (slowest and mean, MPI waits excluded),
 // time in the exchange's MPI calls, bytes sent, work balance.
-//   mpirun -np P bench_mpi [galaxy|plummer] N [steps] [--weak] [--threads T] [--csv FILE]
-// N is the total (with --weak, the particles a rank). bench/mpi_scaling.py
+//   mpirun -np P bench_mpi [galaxy|plummer|flock] N [steps] [--weak] [--plain] [--threads T] [--csv FILE]
+// N is the total (with --weak, the particles a rank); --plain times the
+// one-process engine without MPI instead (one rank; its row's scaling is
+// "plain", its force time the whole step's). bench/mpi_scaling.py
 // runs P = 1, 2, 4 strong and weak and fits the communication model in the
 // README. PARTIX_BENCH_TINY=1: N = 2000, 2 steps (the test suite's smoke run).
 #include <mpi.h>
 #include <oneapi/tbb/global_control.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -28,6 +31,17 @@ partix::SceneDesc scene_of(const std::string& kind, std::int64_t n) {
     g->disk_count = 6 * n / 10, g->bulge.count = n / 10, g->halo.count = n - 6 * n / 10 - n / 10;
     return s;
   }
+  if (kind == "flock") {
+    // flock.toml's density (100,000 agents in 24^3), its box scaled with N.
+    SceneDesc s = load_scene(std::string(PARTIX_SCENES_DIR) + "/flock.toml");
+    auto* b = s.forces[0].get_if<BoidsDesc>();
+    auto* g = s.generators[0].get_if<UniformBoxDesc>();
+    const double side = 24.0 * std::cbrt(static_cast<double>(n) / 1e5);
+    b->box_max = {side, side, side};
+    g->max = b->box_max;
+    g->count = n;
+    return s;
+  }
   SceneDesc s = load_scene(std::string(PARTIX_SCENES_DIR) + "/plummer.toml");
   s.generators[0].get_if<PlummerDesc>()->count = n;
   return s;
@@ -42,12 +56,14 @@ int main(int argc, char** argv) {
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   std::string kind = "galaxy", csv;
   std::int64_t n = 100000, steps = 5;
-  bool weak = false;
+  bool weak = false, plain = false;
   int positional = 0, threads = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--weak")
       weak = true;
+    else if (a == "--plain")
+      plain = true;
     else if (a == "--threads" && i + 1 < argc)
       threads = std::atoi(argv[++i]);
     else if (a == "--csv" && i + 1 < argc)
@@ -66,6 +82,33 @@ int main(int argc, char** argv) {
     limit = std::make_unique<oneapi::tbb::global_control>(oneapi::tbb::global_control::max_allowed_parallelism,
                                                           static_cast<std::size_t>(threads));
   int rc = 0;
+  if (plain) {
+    // The one-process engine without MPI on the same scene: the baseline
+    // of what the distributed kernels cost on one rank.
+    if (ranks != 1) {
+      if (rank == 0) std::fputs("bench_mpi: --plain runs on one rank\n", stderr);
+      MPI_Finalize();
+      return 64;
+    }
+    try {
+      auto sys = partix::build_system(scene_of(kind, total));
+      sys->step();
+      const auto t0 = std::chrono::steady_clock::now();
+      for (std::int64_t k = 0; k < steps; ++k) sys->step();
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / static_cast<double>(steps);
+      char row[512];
+      std::snprintf(row, sizeof row, "%s,plain,1,%d,%lld,%lld,%.6g,%.6g,%.6g,0,0,0,0,1\n", kind.c_str(), threads,
+                    static_cast<long long>(total), static_cast<long long>(steps), wall, wall, wall);
+      std::fputs(row, stdout);
+      if (!csv.empty()) std::ofstream(csv, std::ios::app) << row;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "bench_mpi: %s\n", e.what());
+      rc = 1;
+    }
+    MPI_Finalize();
+    return rc;
+  }
   try {
     partix::DistributedSystem ds(scene_of(kind, total), MPI_COMM_WORLD);
     ds.step();  // a first step: the decomposition by measured work

@@ -194,4 +194,16 @@ bool boids_by_cells(const BoidsDesc& d, const ForceState& s, double* a);
 /// The zone model (BoidsDesc::rules = Zones): adds each agent's turn.
 void zones_accumulate(const BoidsDesc& d, const ForceState& s, double* a);
 
+// An agent's neighbours within the radius, in the order they are summed:
+// offsets d = x_j - x_i, squared distances, velocities.
+struct NeighbourList {
+  const double *dx, *dy, *dz, *d2, *vx, *vy, *vz;
+  std::size_t n;
+};
+// The zones' steering of one agent (id: its heading error's stream at
+// time t) from a list of its neighbours, as zones_accumulate() finds it
+// from a neighbour structure; false when it has no heading yet.
+bool zone_steer(const BoidsDesc& d, double t, std::uint64_t id, const double xi[3], const double vi[3],
+                const NeighbourList& nb, double steer[3]);
+
 }  // namespace partix::detail

@@ -101,60 +101,88 @@ std::uint64_t time_stream(double t) {
 
 }  // namespace
 
+namespace {
+
+// One agent's steering from its neighbours: for_each(visit) calls
+// visit(dx, dy, dz, d2, ux, uy, uz) for each neighbour within the radius
+// (offset, squared distance, velocity). False: the agent has no heading
+// yet (constrain() gives one) and adds nothing.
+template <class ForEach>
+bool zone_agent(const BoidsDesc& d, const RuleParams& rp, std::uint64_t stream, std::uint64_t id, const double xi[3],
+                const double vi[3], ForEach&& for_each, double steer[3]) {
+  const double rr2 = d.repulsion_radius * d.repulsion_radius, ro2 = d.orientation_radius * d.orientation_radius;
+  const double most = d.turn_rate * d.tau;
+  const double speed2 = vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2];
+  const double c2v2 = rp.c2 * speed2;
+  const bool use_fov = rp.fov && speed2 > 0.0;
+  ZoneSums z;
+  for_each([&](double dx, double dy, double dz, double d2, double ux, double uy, double uz) {
+    if (!(d2 > 0.0)) return;  // a coincident agent has no direction
+    if (use_fov && !seen(rp, c2v2, vi[0] * dx + vi[1] * dy + vi[2] * dz, d2)) return;
+    const double inv = 1.0 / std::sqrt(d2);
+    if (d2 < rr2) {
+      ++z.repulse;
+      z.r[0] += dx * inv, z.r[1] += dy * inv, z.r[2] += dz * inv;
+    } else if (d2 < ro2) {
+      double u[3] = {ux, uy, uz};
+      if (!normalise(u)) return;
+      ++z.orient;
+      for (int c = 0; c < 3; ++c) z.o[c] += u[c];
+    } else {
+      ++z.attract;
+      z.a[0] += dx * inv, z.a[1] += dy * inv, z.a[2] += dz * inv;
+    }
+  });
+  double h[3] = {vi[0], vi[1], vi[2]};
+  if (d.dimensions == 2) h[2] = 0.0;
+  if (!normalise(h)) return false;
+  // No neighbour (or cancelling ones): the desired direction is the
+  // heading, and it still takes the error.
+  double want[3] = {h[0], h[1], h[2]}, next[3] = {h[0], h[1], h[2]};
+  if (desired(z, h, want) && d.dimensions == 2) want[2] = 0.0;
+  if (!normalise(want)) want[0] = h[0], want[1] = h[1], want[2] = h[2];
+  if (d.direction_noise > 0.0) {
+    Rng rng(d.seed, stream, id);
+    add_error(want, d.direction_noise, d.dimensions, rng);
+  }
+  turn(h, want, most, next);
+  for (int c = 0; c < 3; ++c) steer[c] = (d.speed * next[c] - vi[c]) / d.tau;
+  walls_and_plane(d, xi, steer);
+  return true;
+}
+
+}  // namespace
+
 void zones_accumulate(const BoidsDesc& d, const ForceState& s, double* a) {
   const Neighbors* nb = s.neighbors;
   const PointsView pts = s.points();
   const std::size_t st = s.stride();
   const double* v = s.v;
   const RuleParams rp = rule_params(d);
-  const double rr2 = d.repulsion_radius * d.repulsion_radius, ro2 = d.orientation_radius * d.orientation_radius;
-  const double most = d.turn_rate * d.tau;
   const std::uint64_t stream = time_stream(s.t);
   const std::uint64_t* ids = s.store.ids();
   parallel_for(s.n(), 64, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
       const double xi[3] = {pts(i, 0), pts(i, 1), pts(i, 2)};
       const double vi[3] = {v[i], v[st + i], v[2 * st + i]};
-      const double speed2 = vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2];
-      const double c2v2 = rp.c2 * speed2;
-      const bool use_fov = rp.fov && speed2 > 0.0;
-      ZoneSums z;
-      nb->for_each(pts, i, d.radius, [&](std::uint32_t j, double dx, double dy, double dz, double d2) {
-        if (!(d2 > 0.0)) return;  // a coincident agent has no direction
-        if (use_fov && !seen(rp, c2v2, vi[0] * dx + vi[1] * dy + vi[2] * dz, d2)) return;
-        const double inv = 1.0 / std::sqrt(d2);
-        if (d2 < rr2) {
-          ++z.repulse;
-          z.r[0] += dx * inv, z.r[1] += dy * inv, z.r[2] += dz * inv;
-        } else if (d2 < ro2) {
-          double u[3] = {v[j], v[st + j], v[2 * st + j]};
-          if (!normalise(u)) return;
-          ++z.orient;
-          for (int c = 0; c < 3; ++c) z.o[c] += u[c];
-        } else {
-          ++z.attract;
-          z.a[0] += dx * inv, z.a[1] += dy * inv, z.a[2] += dz * inv;
-        }
-      });
-      double h[3] = {vi[0], vi[1], vi[2]};
-      if (d.dimensions == 2) h[2] = 0.0;
-      if (!normalise(h)) continue;  // no heading yet: constrain() gives one
-      // No neighbour (or cancelling ones): the desired direction is the
-      // heading, and it still takes the error.
-      double want[3] = {h[0], h[1], h[2]}, next[3] = {h[0], h[1], h[2]};
-      if (desired(z, h, want) && d.dimensions == 2) want[2] = 0.0;
-      if (!normalise(want)) want[0] = h[0], want[1] = h[1], want[2] = h[2];
-      if (d.direction_noise > 0.0) {
-        Rng rng(d.seed, stream, ids[i]);
-        add_error(want, d.direction_noise, d.dimensions, rng);
-      }
-      turn(h, want, most, next);
+      auto each = [&](auto&& visit) {
+        nb->for_each(pts, i, d.radius, [&](std::uint32_t j, double dx, double dy, double dz, double d2) {
+          visit(dx, dy, dz, d2, v[j], v[st + j], v[2 * st + j]);
+        });
+      };
       double steer[3];
-      for (int c = 0; c < 3; ++c) steer[c] = (d.speed * next[c] - vi[c]) / d.tau;
-      walls_and_plane(d, xi, steer);
+      if (!zone_agent(d, rp, stream, ids[i], xi, vi, each, steer)) continue;
       for (int c = 0; c < 3; ++c) a[c * st + i] += steer[c];
     }
   });
+}
+
+bool zone_steer(const BoidsDesc& d, double t, std::uint64_t id, const double xi[3], const double vi[3],
+                const NeighbourList& nb, double steer[3]) {
+  auto each = [&](auto&& visit) {
+    for (std::size_t k = 0; k < nb.n; ++k) visit(nb.dx[k], nb.dy[k], nb.dz[k], nb.d2[k], nb.vx[k], nb.vy[k], nb.vz[k]);
+  };
+  return zone_agent(d, rule_params(d), time_stream(t), id, xi, vi, each, steer);
 }
 
 }  // namespace partix::detail

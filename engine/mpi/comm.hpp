@@ -51,6 +51,14 @@ class Comm {
     return out;
   }
 
+  /// Root's value on every rank.
+  template <class T>
+  T broadcast(T v, int root) const {
+    static_assert(kSendable<T>);
+    check(MPI_Bcast(&v, sizeof(T), MPI_BYTE, root, c_), "Bcast");
+    return v;
+  }
+
   /// Every rank's vector, in rank order.
   template <class T>
   std::vector<std::vector<T>> allgatherv(const std::vector<T>& v) const {

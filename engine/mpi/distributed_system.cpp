@@ -6,13 +6,16 @@
 #include <cstring>
 #include <exception>
 #include <numeric>
+#include <optional>
 
 #include "comm.hpp"
 #include "domains.hpp"
 #include "partix/core/error.hpp"
+#include "partix/forces/boids.hpp"
 #include "partix/forces/gravity.hpp"
 #include "partix/mpi/distributed.hpp"
 #include "partix/plugin/registry.hpp"
+#include "remote_boids.hpp"
 #include "remote_gravity.hpp"
 
 namespace partix {
@@ -39,7 +42,8 @@ struct DistributedSystem::Impl {
   double step_compute_s = 0.0;
   double step_comm_s = 0.0;
   double step_work = 0.0;
-  double migrate_s = 0.0;  // this rank, last decomposition
+  double migrate_s = 0.0;          // this rank, last decomposition
+  std::optional<BoidsDesc> flock;  // the scene's boids, whose order parameters diagnostics report
 };
 
 namespace {
@@ -56,10 +60,10 @@ void check_distributable(const SceneDesc& s) {
                      "alone; run it on one rank");
   for (const ForceDesc& f : s.forces) {
     const std::string_view t = f.type();
-    if (t != "gravity" && t != "uniform" && t != "drag" && t != "central" && t != "em_field")
+    if (t != "gravity" && t != "boids" && t != "uniform" && t != "drag" && t != "central" && t != "em_field")
       throw SceneError("[[forces]] type = \"" + std::string(t) +
-                       "\": not yet distributed over MPI ranks (gravity and the per-particle fields uniform, "
-                       "drag, central and em_field are); run it on one rank");
+                       "\": not yet distributed over MPI ranks (gravity, boids and the per-particle fields "
+                       "uniform, drag, central and em_field are); run it on one rank");
   }
   if (!s.emitters.empty())
     throw SceneError("[[emitters]]: emitters are not yet distributed over MPI ranks; run the scene on one rank");
@@ -77,7 +81,7 @@ void check_distributable(const SceneDesc& s) {
 void check_kernels(const System& sys) {
   for (const auto& k : sys.kernels()) {
     const std::string_view n = k->name();
-    if (n != "gravity_barnes_hut" && n != "gravity_direct" && n != "uniform_field" && n != "drag" &&
+    if (n != "gravity_barnes_hut" && n != "gravity_direct" && n != "boids" && n != "uniform_field" && n != "drag" &&
         n != "central_attractor" && n != "em_field")
       throw SceneError("force kernel '" + std::string(n) +
                        "' (from the scene's generators): not yet distributed over MPI ranks; run it on one rank");
@@ -129,7 +133,9 @@ void DistributedSystem::build_local(const SceneDesc& scene) {
   check_distributable(scene);
   sys_ = build_system(scene);
   check_kernels(*sys_);
-  // The scene's gravity kernels give way to ones that see every rank.
+  // The scene's gravity kernels give way to ones that see every rank, its
+  // boids to ones that see the agents of other ranks within their radius
+  // (a halo). What a kernel holds is copied before it goes.
   for (std::size_t k = 0; k < sys_->kernels().size(); ++k) {
     const ForceKernel* kernel = sys_->kernels()[k].get();
     const GravityDesc* g = nullptr;
@@ -138,6 +144,10 @@ void DistributedSystem::build_local(const SceneDesc& scene) {
     if (g) {
       const GravityDesc d = *g;
       sys_->replace_kernel(k, mpi::make_remote_gravity(d, impl_->comm, impl_->log));
+    } else if (auto* b = dynamic_cast<const Boids*>(kernel)) {
+      impl_->flock = b->desc();
+      std::unique_ptr<ForceKernel> remote = mpi::make_remote_boids(*b, impl_->comm, impl_->log);
+      sys_->replace_kernel(k, std::move(remote));
     }
   }
   // Every rank commits a step or none does (System::set_commit_vote).
@@ -273,11 +283,47 @@ Diagnostics DistributedSystem::diagnostics() {
   out.kinetic = t[0], out.potential = t[1];
   out.momentum = {t[2], t[3], t[4]};
   out.angular_momentum = {t[5], t[6], t[7]};
+  if (impl_->flock) out.extra = flock_measures();
   const DomainStats st = stats();
-  out.extra = {{"ranks", static_cast<double>(st.ranks)},
-               {"work_balance", st.work_balance},
-               {"exchange_bytes", st.exchange_bytes}};
+  out.extra.insert(out.extra.end(), {{"ranks", static_cast<double>(st.ranks)},
+                                     {"work_balance", st.work_balance},
+                                     {"exchange_bytes", st.exchange_bytes}});
   return out;
+}
+
+std::vector<std::pair<std::string, double>> DistributedSystem::flock_measures() {
+  // At rank 0 over every agent (the clusters and nearest neighbours span
+  // domains): a gather of the flock at each diagnostics row.
+  const GatheredParticles g = gather(0);
+  struct Result {
+    double ok, v[5];
+  };
+  static_assert(sizeof(Result) == 6 * 8);
+  Result res{1.0, {0, 0, 0, 0, 0}};
+  if (rank() == 0) {
+    try {
+      ParticleStore s;
+      s.add(g.id.size());
+      const std::size_t st = s.stride();
+      double* x = s.vec(Attr::Position);
+      double* v = s.vec(Attr::Velocity);
+      for (std::size_t i = 0; i < g.id.size(); ++i) {
+        x[i] = g.x[i], x[st + i] = g.y[i], x[2 * st + i] = g.z[i];
+        v[i] = g.vx[i], v[st + i] = g.vy[i], v[2 * st + i] = g.vz[i];
+      }
+      const FlockMeasures m = measure_flock(s, Boids(*impl_->flock).box(), impl_->flock->radius);
+      res = {1.0, {m.polarisation, m.milling, m.gyration_radius, m.mean_nn_distance, m.clusters}};
+    } catch (const std::exception&) {
+      res.ok = 0.0;  // said on every rank below, not left waiting in the broadcast
+    }
+  }
+  res = impl_->comm.broadcast(res, 0);
+  if (res.ok == 0.0) throw std::runtime_error("the flock's order parameters: out of memory at MPI rank 0");
+  return {{"polarisation", res.v[0]},
+          {"milling", res.v[1]},
+          {"gyration_radius", res.v[2]},
+          {"mean_nn_distance", res.v[3]},
+          {"clusters", res.v[4]}};
 }
 
 GatheredParticles DistributedSystem::gather(int root) {

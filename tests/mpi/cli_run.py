@@ -4,9 +4,10 @@ at a small size on P ranks; diagnostics.csv from rank 0 against the same
 run on one process (energies to 1e-6, the same particle count), the
 snapshot as GADGET's multi-file layout (NumFilesPerSnapshot = P, totals
 over the files, every id once) read by h5py and by yt, a run stopped at a
-checkpoint and resumed on the same P with the straight run's bits, and
-scenes that cannot run on several ranks refused on all with one message
-and exit 2.
+checkpoint and resumed on the same P with the straight run's bits, a
+flock over a halo (1 rank's order parameters exactly on P ranks, the
+one-process run's columns), and scenes that cannot run on several ranks refused on all with
+one message and exit 2.
 
 usage: cli_run.py MPIEXEC PARTIX_EXE SCENES WORKDIR RANKS
 """
@@ -125,6 +126,37 @@ if straight.returncode == 0 and resumed.returncode == 0:
 more = mpirun(ranks + 1, "resume", os.path.join(work, "part"), "--steps", "30", "--quiet")
 check(more.returncode == 2 and "checkpoint.%d.h5" % ranks in more.stderr,
       "resume on %d ranks refused: exit %d, %s" % (ranks + 1, more.returncode, more.stderr))
+
+# A flock over a halo: one rank's bits on P ranks (its order parameters
+# character for character), the one-process run's columns.
+flock = os.path.join(scenes, "flock.toml")
+fsmall = ["--set", "generators.0.count=3000", "--set", "generators.0.max=[7.5, 7.5, 7.5]",
+          "--set", "forces.0.box_max=[7.5, 7.5, 7.5]", "--set", "output.diagnostics_every=5",
+          "--steps", "30", "--threads", "1", "--quiet"]
+fmany = mpirun(ranks, "run", flock, "--out", os.path.join(work, "flock_many"), *fsmall)
+check(fmany.returncode == 0, "flock on %d ranks: exit %d, %s" % (ranks, fmany.returncode, fmany.stderr[-2000:]))
+fsingle = mpirun(1, "run", flock, "--out", os.path.join(work, "flock_single"), *fsmall)
+check(fsingle.returncode == 0, "flock on 1 rank: exit %d, %s" % (fsingle.returncode, fsingle.stderr[-2000:]))
+fone = subprocess.run([exe, "run", flock, "--out", os.path.join(work, "flock_one"), *fsmall], capture_output=True,
+                      text=True, timeout=600)
+check(fone.returncode == 0, "flock on one process: " + fone.stderr[-2000:])
+if fmany.returncode == 0 and fsingle.returncode == 0 and fone.returncode == 0:
+    a, s1, b = (rows(os.path.join(work, d, "diagnostics.csv")) for d in ("flock_many", "flock_single", "flock_one"))
+    mpi_columns = {"ranks", "work_balance", "exchange_bytes"}
+    check(set(b[0].keys()) | mpi_columns == set(a[0].keys()),
+          "the flock's diagnostics columns: %s against %s" % (sorted(a[0].keys()), sorted(b[0].keys())))
+    check([r["step"] for r in a] == [r["step"] for r in b] and len(a) == 7, "the flock's diagnostics rows")
+    check(all(r["n"] == "3000" for r in a), "every row counts all 3,000 agents")
+    # The order parameters come from the gathered state (the same bits on
+    # any P); momenta are sums of the ranks' partial sums (rounded anew).
+    order = ("polarisation", "milling", "gyration_radius", "mean_nn_distance", "clusters")
+    keep = lambda t: [[r[k] for k in ("step", "n") + order] for r in t]
+    check(keep(a) == keep(s1), "the flock on %d ranks has 1 rank's order parameters, character for character" % ranks)
+    worst = max(abs(float(x["polarisation"]) - float(y["polarisation"])) for x, y in zip(a, b))
+    print("flock: polarisation on %d ranks within %.3g of one process without MPI after 30 steps" % (ranks, worst))
+topo = mpirun(ranks, "run", flock, "--out", os.path.join(work, "topo"), "--set", "forces.0.topological=7",
+              "--quiet")
+check(topo.returncode == 2 and "topological" in topo.stderr, "topological boids refused: " + topo.stderr)
 
 # A scene the ranks cannot share: refused everywhere, one message, exit 2.
 bad = mpirun(ranks, "run", os.path.join(scenes, "galaxy.toml"), "--out", os.path.join(work, "bad"),

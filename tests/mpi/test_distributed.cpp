@@ -253,6 +253,100 @@ TEST(Distributed, AStepFailingOnOneRankIsRolledBackOnAll) {
   EXPECT_EQ(ds.size(), 200u);
 }
 
+// A flock's value of diagnostics column `name`.
+double column(const Diagnostics& d, const std::string& name) {
+  for (const auto& [k, v] : d.extra)
+    if (k == name) return v;
+  ADD_FAILURE() << "no diagnostics column " << name;
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+// The flock on P ranks against the same scene on one rank (a
+// DistributedSystem over MPI_COMM_SELF on every rank) and on one process
+// without MPI (a plain System): the polarisation after each of `steps`
+// steps, and whether (or how far) the agents differ at the end.
+struct FlockComparison {
+  bool same_bits = false;           // against one rank
+  double polarisation = 0.0;        // largest |difference| of the history against one rank
+  double plain_polarisation = 0.0;  // against one process without MPI
+  double plain_position = 0.0;      // farthest agent from its one-process self (minimum image)
+  double halo_bytes = 0.0;          // all ranks, the last step
+};
+FlockComparison compare_flock(const SceneDesc& s, int steps) {
+  DistributedSystem one(s, MPI_COMM_SELF), ds(s, MPI_COMM_WORLD);
+  auto plain = build_system(s);
+  FlockComparison c;
+  for (int k = 0; k < steps; ++k) {
+    ds.step();
+    one.step();
+    plain->step();
+    const double pd = column(ds.diagnostics(), "polarisation");
+    c.polarisation = std::max(c.polarisation, std::abs(pd - column(one.diagnostics(), "polarisation")));
+    c.plain_polarisation = std::max(c.plain_polarisation, std::abs(pd - column(plain->diagnostics(), "polarisation")));
+  }
+  c.halo_bytes = ds.stats().exchange_bytes;
+  const GatheredParticles g = ds.gather(), r = one.gather(), q = gathered(*plain);
+  if (world_rank() != 0) return c;
+  c.same_bits = same_bits(g, r);
+  const BoidsDesc& b = *s.forces[0].get_if<BoidsDesc>();
+  EXPECT_EQ(g.id, q.id);
+  for (std::size_t i = 0; i < g.id.size() && g.id == q.id; ++i) {
+    double d2 = 0.0;
+    const double dx[3] = {g.x[i] - q.x[i], g.y[i] - q.y[i], g.z[i] - q.z[i]};
+    for (int a = 0; a < 3; ++a) {
+      double d = dx[a];
+      if (b.boundary == FlockBoundary::Periodic && a < b.dimensions) {
+        const double len = b.box_max[a] - b.box_min[a];
+        d -= len * std::round(d / len);
+      }
+      d2 += d * d;
+    }
+    c.plain_position = std::max(c.plain_position, std::sqrt(d2));
+  }
+  return c;
+}
+
+// Boids over a halo: the same bits as one rank over 100 steps (so the
+// polarisation history is one rank's exactly), for Reynolds' rules in a
+// periodic box, in a walled 2D box, and for Couzin's zones in open space
+// (whose heading errors are drawn by agent id). Against one process
+// without MPI (another summation order) the flocks' chaos amplifies
+// rounding: reported, not bounded.
+TEST(Distributed, BoidsHaveOneRanksBitsOnAnyNumberOfRanks) {
+  SceneDesc reynolds = load_scene(std::string(PARTIX_SCENES) + "/flock.toml");
+  {
+    auto* b = reynolds.forces[0].get_if<BoidsDesc>();
+    auto* g = reynolds.generators[0].get_if<UniformBoxDesc>();
+    b->box_max = {8.0, 8.0, 8.0};  // flock.toml's density, 4000 agents
+    g->max = b->box_max;
+    g->count = 4000;
+  }
+  SceneDesc walls = load_scene(std::string(PARTIX_SCENES) + "/flock2d.toml");
+  {
+    auto* b = walls.forces[0].get_if<BoidsDesc>();
+    auto* g = walls.generators[0].get_if<UniformBoxDesc>();
+    b->boundary = FlockBoundary::Walls;
+    b->box_max = {32.0, 32.0, 0.0};  // flock2d.toml's density, 2000 agents, soft walls
+    g->max = b->box_max;
+    g->count = 2000;
+    walls.name += " in walls";
+  }
+  const SceneDesc zones = load_scene(std::string(PARTIX_SCENES) + "/mill.toml");
+  const SceneDesc* scenes[] = {&reynolds, &walls, &zones};
+  for (const SceneDesc* s : scenes) {
+    const FlockComparison c = compare_flock(*s, 100);
+    const bool bits = shared(c.same_bits ? 1.0 : 0.0) == 1.0;
+    const double pol = shared(c.polarisation), plain = shared(c.plain_polarisation), pos = shared(c.plain_position);
+    if (world_rank() == 0)
+      std::printf(
+          "%s on %d ranks, 100 steps: %s as one rank (polarisation within %.3g); against one process "
+          "without MPI polarisation within %.3g, agents within %.3g; %.3g bytes exchanged in the last step\n",
+          s->name.c_str(), world_size(), bits ? "the same bits" : "NOT the same bits", pol, plain, pos, c.halo_bytes);
+    EXPECT_TRUE(bits) << s->name;
+    EXPECT_EQ(pol, 0.0) << s->name;
+  }
+}
+
 // The same scene on the same ranks: the same bits.
 TEST(Distributed, SameBitsTwice) {
   const SceneDesc s = galaxy(3000, 500, 1500);

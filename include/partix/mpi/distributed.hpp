@@ -7,7 +7,9 @@
 /// every attribute as they cross into another domain. Gravity sees every
 /// rank's particles: Barnes-Hut through locally essential trees
 /// (forces/gravity_let.hpp), direct summation through an all-gather
-/// summed in global id order. TBB stays the parallelism inside a rank.
+/// summed in global id order. Boids see the agents of other ranks within
+/// their radius (a halo imported at each evaluation). TBB stays the
+/// parallelism inside a rank.
 ///
 /// Every member is collective over the communicator unless it says
 /// otherwise: all ranks call it, in the same order.
@@ -15,6 +17,8 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "partix/scene/scene_desc.hpp"
@@ -53,7 +57,7 @@ class DistributedSystem {
   /// every rank) for what cannot run on several ranks yet: adaptive,
   /// implicit, Wisdom-Holman and block-step integrators (their step sizes
   /// or Kepler parts would differ between ranks), kernels other than
-  /// gravity and the per-particle fields (uniform, drag, central,
+  /// gravity, metric boids and the per-particle fields (uniform, drag, central,
   /// em_field), generated springs, emitters, colliders, rollback off. A
   /// failure on one rank throws on every rank (StepVetoed on the others).
   /// The run talks on its own duplicate of comm.
@@ -84,6 +88,7 @@ class DistributedSystem {
   void set_rebalance_every(int steps) { rebalance_every_ = steps < 1 ? 1 : steps; }
 
   /// The whole system's diagnostics, summed in rank order; extra columns
+  /// a flock's order parameters (over every agent, at rank 0: a gather),
   /// ranks, work_balance and exchange_bytes.
   Diagnostics diagnostics();
   DomainStats stats();
@@ -93,6 +98,7 @@ class DistributedSystem {
 
  private:
   void build_local(const SceneDesc& scene);
+  std::vector<std::pair<std::string, double>> flock_measures();
   void decompose_now();
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -1,0 +1,21 @@
+#pragma once
+// Boids on several ranks (include/partix/mpi/distributed.hpp): each
+// evaluation imports from the other ranks the agents near this rank's own
+// (a halo) and sums the rules in an order that gives the same bits on any
+// number of ranks; each evaluation is collective over the communicator.
+#include <memory>
+
+#include "comm.hpp"
+#include "exchange_log.hpp"
+#include "partix/forces/boids.hpp"
+
+namespace partix::mpi {
+
+// Refuses (SceneError) what a halo of the interaction radius cannot serve:
+// topological neighbours, whose k nearest may lie at any distance.
+std::unique_ptr<ForceKernel> make_remote_boids(const Boids& b, const Comm& comm, ExchangeLog& log);
+
+// The kernel's rules, or null for another kernel.
+const BoidsDesc* remote_boids_desc(const ForceKernel& k);
+
+}  // namespace partix::mpi
