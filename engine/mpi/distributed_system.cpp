@@ -294,14 +294,15 @@ Diagnostics DistributedSystem::diagnostics() {
 std::vector<std::pair<std::string, double>> DistributedSystem::flock_measures() {
   // At rank 0 over every agent (the clusters and nearest neighbours span
   // domains): a gather of the flock at each diagnostics row.
-  const GatheredParticles g = gather(0);
   struct Result {
     double ok, v[5];
   };
   static_assert(sizeof(Result) == 6 * 8);
   Result res{1.0, {0, 0, 0, 0, 0}};
-  if (rank() == 0) {
-    try {
+  std::string error;
+  try {
+    const GatheredParticles g = gather(0);
+    if (rank() == 0) {
       ParticleStore s;
       s.add(g.id.size());
       const std::size_t st = s.stride();
@@ -313,12 +314,17 @@ std::vector<std::pair<std::string, double>> DistributedSystem::flock_measures() 
       }
       const FlockMeasures m = measure_flock(s, Boids(*impl_->flock).box(), impl_->flock->radius);
       res = {1.0, {m.polarisation, m.milling, m.gyration_radius, m.mean_nn_distance, m.clusters}};
-    } catch (const std::exception&) {
-      res.ok = 0.0;  // said on every rank below, not left waiting in the broadcast
     }
+  } catch (const std::exception& e) {
+    res.ok = 0.0;  // said on every rank below, not left waiting in the broadcast
+    error = e.what();
   }
+  // A rank that failed before the gather's collective leaves the others
+  // in it: only rank 0's part (the whole flock) is likely to fail.
   res = impl_->comm.broadcast(res, 0);
-  if (res.ok == 0.0) throw std::runtime_error("the flock's order parameters: out of memory at MPI rank 0");
+  if (res.ok == 0.0)
+    throw std::runtime_error("the flock's order parameters at MPI rank 0: " +
+                             (error.empty() ? std::string("failed there") : error));
   return {{"polarisation", res.v[0]},
           {"milling", res.v[1]},
           {"gyration_radius", res.v[2]},

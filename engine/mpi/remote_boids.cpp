@@ -16,6 +16,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <numeric>
+#include <span>
 #include <string>
 
 #include "../forces/boids_rules.hpp"
@@ -154,7 +156,11 @@ class RemoteBoids final : public ForceKernel {
   }
   // One rank's agents are not the flock: DistributedSystem measures it.
   void measures(const ForceState&, std::vector<std::pair<std::string, double>>&) const override {}
-  const BoidsDesc& desc() const { return inner_.desc(); }
+  // The candidates of the last evaluation: the next decomposition's
+  // weights, so a resumed run balances (and sums its diagnostics) as the
+  // straight one.
+  std::vector<std::uint8_t> save_state() const override { return log_.save_work(); }
+  void restore_state(std::span<const std::uint8_t> b) override { log_.restore_work(b); }
 
   void accumulate(const ForceState& s, double* a) const override {
     const auto t0 = Clock::now();
@@ -268,6 +274,9 @@ class RemoteBoids final : public ForceKernel {
     const BoidsDesc& d = inner_.desc();
     const detail::RuleParams rp = detail::rule_params(d);
     const bool zones = d.rules == FlockRules::Zones;
+    // Candidates per agent: the next decomposition's weights.
+    log_.particle_work.assign(n, 0.0);
+    double* work = log_.particle_work.data();
     // The agents' state in sorted order: a cell's candidates are slices.
     std::vector<double> sorted(6 * m);
     parallel_for(m, kElementGrain, [&](std::size_t b, std::size_t e) {
@@ -314,6 +323,7 @@ class RemoteBoids final : public ForceKernel {
         for (std::size_t k = start[ci]; k < start[ci + 1]; ++k) {
           const std::size_t i = agents[k].row;
           if (i >= n) continue;
+          work[i] = static_cast<double>(total);
           const double xi[3] = {x[i], x[m + i], x[2 * m + i]};
           const double vi[3] = {v[i], v[m + i], v[2 * m + i]};
           double steer[3];
@@ -338,6 +348,7 @@ class RemoteBoids final : public ForceKernel {
         }
       }
     });
+    log_.work = std::accumulate(log_.particle_work.begin(), log_.particle_work.end(), 0.0);
   }
 
   Boids inner_;
@@ -353,12 +364,18 @@ std::unique_ptr<ForceKernel> make_remote_boids(const Boids& b, const Comm& comm,
     throw SceneError("[[forces]] type = \"boids\", topological = " + std::to_string(b.desc().topological) +
                      ": the k nearest agents may sit on any rank, so topological neighbours are not distributed over "
                      "MPI ranks (metric neighbours within `radius` are); run it on one rank");
+  // A box of exactly twice the radius holds one cell an axis: a neighbour
+  // at the radius would be met through both images (one process meets it
+  // once, by the minimum image).
+  const PeriodicBox box = b.box();
+  for (int c = 0; c < 3; ++c)
+    if (box.wrap[static_cast<std::size_t>(c)] && box.length(c) < 2.0 * b.desc().radius * (1.0 + 1e-9))
+      throw SceneError(
+          "[[forces]] type = \"boids\": on several MPI ranks a periodic box must be longer than twice "
+          "the radius along every axis (box_max - box_min = " +
+          std::to_string(box.length(c)) + ", radius = " + std::to_string(b.desc().radius) +
+          "); widen the box a little or run it on one rank");
   return std::make_unique<RemoteBoids>(b, comm, log);
-}
-
-const BoidsDesc* remote_boids_desc(const ForceKernel& k) {
-  const auto* r = dynamic_cast<const RemoteBoids*>(&k);
-  return r ? &r->desc() : nullptr;
 }
 
 }  // namespace partix::mpi

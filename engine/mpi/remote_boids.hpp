@@ -12,10 +12,8 @@
 namespace partix::mpi {
 
 // Refuses (SceneError) what a halo of the interaction radius cannot serve:
-// topological neighbours, whose k nearest may lie at any distance.
+// topological neighbours, whose k nearest may lie at any distance, and a
+// periodic box of exactly twice the radius.
 std::unique_ptr<ForceKernel> make_remote_boids(const Boids& b, const Comm& comm, ExchangeLog& log);
-
-// The kernel's rules, or null for another kernel.
-const BoidsDesc* remote_boids_desc(const ForceKernel& k);
 
 }  // namespace partix::mpi

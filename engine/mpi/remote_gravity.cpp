@@ -43,15 +43,9 @@ class RemoteKernel : public ForceKernel {
   }
   // The interactions of the last evaluation: the next decomposition's
   // weights, so a resumed run balances (and migrates) as the straight one.
-  std::vector<std::uint8_t> save_state() const override {
-    std::vector<std::uint8_t> b(log_.particle_work.size() * sizeof(double));
-    if (!b.empty()) std::memcpy(b.data(), log_.particle_work.data(), b.size());
-    return b;
-  }
-  void restore_state(std::span<const std::uint8_t> b) override {
-    log_.particle_work.resize(b.size() / sizeof(double));
-    if (!b.empty()) std::memcpy(log_.particle_work.data(), b.data(), log_.particle_work.size() * sizeof(double));
-  }
+  std::vector<std::uint8_t> save_state() const override { return log_.save_work(); }
+  void restore_state(std::span<const std::uint8_t> b) override { log_.restore_work(b); }
+
   void accumulate(const ForceState& s, double* a) const override {
     const auto t0 = Clock::now();
     evaluate(s, a, s.potential);

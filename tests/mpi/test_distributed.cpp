@@ -271,11 +271,24 @@ struct FlockComparison {
   double plain_polarisation = 0.0;  // against one process without MPI
   double plain_position = 0.0;      // farthest agent from its one-process self (minimum image)
   double halo_bytes = 0.0;          // all ranks, the last step
+  double first_accel = 0.0;         // the first evaluation against one process: max |da| / (1 + |a|)
 };
 FlockComparison compare_flock(const SceneDesc& s, int steps) {
   DistributedSystem one(s, MPI_COMM_SELF), ds(s, MPI_COMM_WORLD);
   auto plain = build_system(s);
   FlockComparison c;
+  {
+    // The first evaluation against the one-process kernel, before a
+    // flock's chaos grows the two summation orders apart: the same
+    // neighbours, to rounding.
+    plain->ensure_accelerations();
+    const GatheredParticles g = ds.gather(), q = gathered(*plain);
+    if (world_rank() == 0 && g.id == q.id)
+      for (std::size_t i = 0; i < g.id.size(); ++i) {
+        const double da = std::hypot(g.ax[i] - q.ax[i], g.ay[i] - q.ay[i], g.az[i] - q.az[i]);
+        c.first_accel = std::max(c.first_accel, da / (1.0 + std::hypot(q.ax[i], q.ay[i], q.az[i])));
+      }
+  }
   for (int k = 0; k < steps; ++k) {
     ds.step();
     one.step();
@@ -308,10 +321,12 @@ FlockComparison compare_flock(const SceneDesc& s, int steps) {
 
 // Boids over a halo: the same bits as one rank over 100 steps (so the
 // polarisation history is one rank's exactly), for Reynolds' rules in a
-// periodic box, in a walled 2D box, and for Couzin's zones in open space
-// (whose heading errors are drawn by agent id). Against one process
-// without MPI (another summation order) the flocks' chaos amplifies
-// rounding: reported, not bounded.
+// periodic box (of many cells an axis, and of two), in a walled and a
+// periodic 2D box, and for Couzin's zones in open space (whose heading
+// errors are drawn by agent id); the first accelerations are the
+// one-process kernel's to rounding. Later, against one process without MPI
+// (another summation order), the flocks' chaos amplifies rounding:
+// reported, not bounded.
 TEST(Distributed, BoidsHaveOneRanksBitsOnAnyNumberOfRanks) {
   SceneDesc reynolds = load_scene(std::string(PARTIX_SCENES) + "/flock.toml");
   {
@@ -331,17 +346,39 @@ TEST(Distributed, BoidsHaveOneRanksBitsOnAnyNumberOfRanks) {
     g->count = 2000;
     walls.name += " in walls";
   }
+  SceneDesc plane = load_scene(std::string(PARTIX_SCENES) + "/flock2d.toml");
+  {
+    auto* b = plane.forces[0].get_if<BoidsDesc>();
+    auto* g = plane.generators[0].get_if<UniformBoxDesc>();
+    b->box_max = {32.0, 32.0, 0.0};  // flock2d.toml's density, 2000 agents, periodic
+    g->max = b->box_max;
+    g->count = 2000;
+    plane.name += " (periodic, 2000 agents)";
+  }
+  SceneDesc small = reynolds;  // 2.5 radii a side: two cells an axis, both images of each
+  {
+    auto* b = small.forces[0].get_if<BoidsDesc>();
+    auto* g = small.generators[0].get_if<UniformBoxDesc>();
+    b->box_max = {2.5, 2.5, 2.5};
+    g->max = b->box_max;
+    g->count = 120;
+    small.name += " in a box of 2.5 radii";
+  }
   const SceneDesc zones = load_scene(std::string(PARTIX_SCENES) + "/mill.toml");
-  const SceneDesc* scenes[] = {&reynolds, &walls, &zones};
+  const SceneDesc* scenes[] = {&reynolds, &walls, &plane, &small, &zones};
   for (const SceneDesc* s : scenes) {
     const FlockComparison c = compare_flock(*s, 100);
     const bool bits = shared(c.same_bits ? 1.0 : 0.0) == 1.0;
     const double pol = shared(c.polarisation), plain = shared(c.plain_polarisation), pos = shared(c.plain_position);
+    const double first = shared(c.first_accel);
     if (world_rank() == 0)
       std::printf(
           "%s on %d ranks, 100 steps: %s as one rank (polarisation within %.3g); against one process "
-          "without MPI polarisation within %.3g, agents within %.3g; %.3g bytes exchanged in the last step\n",
-          s->name.c_str(), world_size(), bits ? "the same bits" : "NOT the same bits", pol, plain, pos, c.halo_bytes);
+          "without MPI: first accelerations within %.3g, polarisation within %.3g, agents within %.3g; %.3g bytes "
+          "exchanged in the last step\n",
+          s->name.c_str(), world_size(), bits ? "the same bits" : "NOT the same bits", pol, first, plain, pos,
+          c.halo_bytes);
+    EXPECT_LE(first, 1e-12) << s->name << ": the first accelerations against one process";
     EXPECT_TRUE(bits) << s->name;
     EXPECT_EQ(pol, 0.0) << s->name;
   }
