@@ -220,7 +220,7 @@ class RemoteBoids final : public ForceKernel {
     log_.comm_s += std::chrono::duration<double>(Clock::now() - t0).count();
     log_.bytes += sent;
 
-    sum_rules(s, a, in);
+    sum_rules(s, a, cell_of, in);
   }
 
   // The rules over this rank's agents (rows of s) and the halo: each
@@ -228,7 +228,8 @@ class RemoteBoids final : public ForceKernel {
   // by cell in a fixed order and by id within a cell, at positions wrapped
   // into the box plus the image of the cell. The same candidates in the
   // same order on any number of ranks: the same bits.
-  void sum_rules(const ForceState& s, double* a, const std::vector<std::vector<Ghost>>& in) const {
+  void sum_rules(const ForceState& s, double* a, const std::vector<Cell>& cell_of,
+                 const std::vector<std::vector<Ghost>>& in) const {
     const std::size_t n = s.n(), st = s.stride();
     std::size_t m = n;
     for (const auto& g : in) m += g.size();
@@ -244,7 +245,7 @@ class RemoteBoids final : public ForceKernel {
       for (std::size_t i = b; i < e; ++i) {
         for (std::size_t c = 0; c < 3; ++c)
           x[c * m + i] = frame_.wrapped(c, s.x[c * st + i]), v[c * m + i] = s.v[c * st + i];
-        agents[i] = {frame_.cell(x[i], x[m + i], x[2 * m + i]), ids[i], i};
+        agents[i] = {cell_of[i], ids[i], i};  // cell() wraps as x[] was wrapped
       }
     });
     std::size_t j = n;
